@@ -1,0 +1,38 @@
+cmake_minimum_required(VERSION 3.20)
+project(headtrack VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+set(CMAKE_CXX_FLAGS_RELEASE "-O2 -DNDEBUG")
+
+option(HEADTRACK_NATIVE "Tune for the build machine's CPU (-march=native)" OFF)
+if(HEADTRACK_NATIVE)
+  add_compile_options(-march=native)
+endif()
+add_compile_options(-Wall -Wextra -Wno-unused-parameter)
+
+find_package(Threads REQUIRED)
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(absl REQUIRED)
+find_package(PNG REQUIRED)
+find_package(ZLIB REQUIRED)
+
+# The service layers are optional so that the algorithm builds on a machine without gRPC.
+option(HEADTRACK_BUILD_SERVICE "Build proto/, server/ and client/ (needs gRPC, Protobuf, prometheus-cpp)" ON)
+
+enable_testing()
+
+add_subdirectory(core)
+if(HEADTRACK_BUILD_SERVICE)
+  add_subdirectory(proto)
+  add_subdirectory(server)
+  add_subdirectory(client)
+endif()
+add_subdirectory(tools)
+add_subdirectory(tests)

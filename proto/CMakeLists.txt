@@ -1,0 +1,1 @@
+# headtrack::proto is filled in by the service layer.
