@@ -1,0 +1,114 @@
+#include "core/reduce.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "absl/strings/str_cat.h"
+
+namespace headtrack {
+
+absl::StatusOr<CameraMapping> CameraMapping::Create(int input_width, int input_height, const Intrinsics& input,
+                                                    int work_width, int work_height, const Intrinsics& work) {
+  if (input_width <= 0 || input_height <= 0 || work_width <= 0 || work_height <= 0) {
+    return absl::InvalidArgumentError(absl::StrCat("frame sizes must be positive: input ", input_width, "x",
+                                                   input_height, ", working ", work_width, "x", work_height));
+  }
+  if (!(input.fx_px > 0 && input.fy_px > 0 && work.fx_px > 0 && work.fy_px > 0)) {
+    return absl::InvalidArgumentError("focal lengths must be positive");
+  }
+  CameraMapping m;
+  m.in_w_ = input_width;
+  m.in_h_ = input_height;
+  m.work_w_ = work_width;
+  m.work_h_ = work_height;
+  m.in_ = input;
+  m.work_ = work;
+  auto near = [](double a, double b) { return std::abs(a - b) < 1e-6; };
+  m.identity_ = input_width == work_width && input_height == work_height && near(input.fx_px, work.fx_px) &&
+                near(input.fy_px, work.fy_px) && near(input.cx_px, work.cx_px) && near(input.cy_px, work.cy_px);
+  const double sx = input.fx_px / work.fx_px, sy = input.fy_px / work.fy_px;
+  auto footprint = [](int n_work, int n_in, double c_work, double c_in, double s, std::vector<int>* b,
+                      std::vector<int>* e) {
+    b->resize(n_work);
+    e->resize(n_work);
+    for (int i = 0; i < n_work; ++i) {
+      const double lo = (i - c_work) * s + c_in, hi = (i + 1 - c_work) * s + c_in;
+      int bi = static_cast<int>(std::floor(lo + 0.5)), ei = static_cast<int>(std::floor(hi + 0.5));
+      if (ei <= bi) ei = bi + 1;  // upsampling: nearest input pixel
+      (*b)[i] = std::clamp(bi, 0, n_in);
+      (*e)[i] = std::clamp(ei, 0, n_in);
+    }
+  };
+  footprint(work_width, input_width, work.cx_px, input.cx_px, sx, &m.col_begin_, &m.col_end_);
+  footprint(work_height, input_height, work.cy_px, input.cy_px, sy, &m.row_begin_, &m.row_end_);
+  return m;
+}
+
+Window CameraMapping::WorkToInput(const Window& w) const {
+  const double sx = in_.fx_px / work_.fx_px, sy = in_.fy_px / work_.fy_px;
+  return Window{(w.x0 - work_.cx_px) * sx + in_.cx_px, (w.y0 - work_.cy_px) * sy + in_.cy_px,
+                (w.x1 - work_.cx_px) * sx + in_.cx_px, (w.y1 - work_.cy_px) * sy + in_.cy_px};
+}
+
+Window CameraMapping::InputToWork(const Window& w) const {
+  const double sx = work_.fx_px / in_.fx_px, sy = work_.fy_px / in_.fy_px;
+  return Window{(w.x0 - in_.cx_px) * sx + work_.cx_px, (w.y0 - in_.cy_px) * sy + work_.cy_px,
+                (w.x1 - in_.cx_px) * sx + work_.cx_px, (w.y1 - in_.cy_px) * sy + work_.cy_px};
+}
+
+void CameraMapping::Reduce(const DepthImage& input, DepthImage* work, float edge_m,
+                           float min_valid_fraction) const {
+  if (identity_) {
+    *work = input;
+    for (Eigen::Index i = 0; i < work->size(); ++i) {
+      float& d = work->data()[i];
+      if (!(d > 0.f) || !std::isfinite(d)) d = 0.f;
+    }
+    return;
+  }
+  work->setZero(work_h_, work_w_);
+  for (int r = 0; r < work_h_; ++r) {
+    const int r0 = row_begin_[r], r1 = row_end_[r];
+    if (r1 <= r0) continue;
+    for (int c = 0; c < work_w_; ++c) {
+      const int c0 = col_begin_[c], c1 = col_end_[c];
+      if (c1 <= c0) continue;
+      float lo = 1e30f, hi = 0.f, sum = 0.f;
+      int n = 0;
+      for (int y = r0; y < r1; ++y) {
+        const float* row = input.data() + static_cast<Eigen::Index>(y) * input.cols();
+        for (int x = c0; x < c1; ++x) {
+          const float d = row[x];
+          if (d > 0.f && d < 1e6f) {  // rejects NaN and +inf too
+            lo = std::min(lo, d);
+            hi = std::max(hi, d);
+            sum += d;
+            ++n;
+          }
+        }
+      }
+      const int area = (r1 - r0) * (c1 - c0);
+      if (n == 0 || n < min_valid_fraction * area) continue;
+      if (hi - lo <= edge_m) {
+        (*work)(r, c) = sum / n;
+        continue;
+      }
+      // Straddles a depth edge: keep the near surface only.
+      float s2 = 0.f;
+      int n2 = 0;
+      for (int y = r0; y < r1; ++y) {
+        const float* row = input.data() + static_cast<Eigen::Index>(y) * input.cols();
+        for (int x = c0; x < c1; ++x) {
+          const float d = row[x];
+          if (d > 0.f && d <= lo + edge_m) {
+            s2 += d;
+            ++n2;
+          }
+        }
+      }
+      (*work)(r, c) = s2 / n2;
+    }
+  }
+}
+
+}  // namespace headtrack

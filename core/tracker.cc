@@ -1,0 +1,233 @@
+#include "core/tracker.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+
+#include "absl/strings/str_cat.h"
+#include "core/correlation.h"
+#include "core/head_position.h"
+#include "core/matcher.h"
+#include "core/status_macros.h"
+
+namespace headtrack {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double Us(Clock::time_point a, Clock::time_point b) { return std::chrono::duration<double, std::micro>(b - a).count(); }
+
+constexpr double kDegToRad = M_PI / 180.0;
+
+}  // namespace
+
+absl::Status TrackerOptions::Validate() const {
+  if (max_candidates < 1 || max_candidates > 256) {
+    return absl::InvalidArgumentError("max_candidates must be in 1..256");
+  }
+  if (!(candidate_ratio >= 1)) return absl::InvalidArgumentError("candidate_ratio must be >= 1");
+  if (!(k6 >= 0 && k7 >= 0)) return absl::InvalidArgumentError("k6 and k7 must be >= 0");
+  if (!(weight_epsilon > 0)) return absl::InvalidArgumentError("weight_epsilon must be positive");
+  if (!(min_foreground_fraction >= 0 && min_foreground_fraction < 1)) {
+    return absl::InvalidArgumentError("min_foreground_fraction must be in [0, 1)");
+  }
+  if (!(lost_correlation > 0)) return absl::InvalidArgumentError("lost_correlation must be positive");
+  if (!(no_head_margin >= 0)) return absl::InvalidArgumentError("no_head_margin must be >= 0");
+  return absl::OkStatus();
+}
+
+Tracker::Tracker(std::shared_ptr<const Model> model, TrackerOptions options)
+    : model_(std::move(model)),
+      options_(options),
+      segmenter_(model_->config().segmentation),
+      filter_(options.smoothing_options) {}
+
+void Tracker::Reset() {
+  has_previous_ = false;
+  was_tracking_ = false;
+  filter_.Reset();
+}
+
+absl::Status Tracker::PrepareMapping(int width, int height, const Intrinsics& k) {
+  if (mapping_ && mapping_->input_width() == width && mapping_->input_height() == height &&
+      mapping_->input_intrinsics().fx_px == k.fx_px && mapping_->input_intrinsics().fy_px == k.fy_px &&
+      mapping_->input_intrinsics().cx_px == k.cx_px && mapping_->input_intrinsics().cy_px == k.cy_px) {
+    return absl::OkStatus();
+  }
+  const ModelConfig& c = model_->config();
+  HT_ASSIGN_OR_RETURN(CameraMapping m, CameraMapping::Create(width, height, k, c.working_width, c.working_height,
+                                                             c.working_intrinsics));
+  mapping_ = std::move(m);
+  return absl::OkStatus();
+}
+
+void Tracker::SetPreviousWindow(const Window& input_window, const Intrinsics& intrinsics, int width, int height) {
+  if (!PrepareMapping(width, height, intrinsics).ok() || input_window.empty()) return;
+  previous_work_ = mapping_->InputToWork(input_window);
+  has_previous_ = true;
+  was_tracking_ = true;
+}
+
+absl::StatusOr<TrackResult> Tracker::Track(const DepthImage& frame, const Intrinsics& intrinsics, double dt_s,
+                                           TrackDetail* detail) {
+  const Clock::time_point t0 = Clock::now();
+  if (frame.size() == 0) return absl::InvalidArgumentError("empty depth frame");
+  HT_RETURN_IF_ERROR(PrepareMapping(static_cast<int>(frame.cols()), static_cast<int>(frame.rows()), intrinsics));
+  const ModelConfig& cfg = model_->config();
+  const int W = cfg.working_width, H = cfg.working_height;
+  if (dt_s <= 0) dt_s = 1.0 / 30.0;
+
+  mapping_->Reduce(frame, &work_);
+  const Clock::time_point t1 = Clock::now();
+  const SegmentationResult seg = segmenter_.Segment(&work_);
+  const Clock::time_point t2 = Clock::now();
+
+  TrackResult result;
+  result.status = TrackStatus::kNoPerson;
+  auto finish_lost = [&](TrackStatus status, double confidence) {
+    result.status = status;
+    result.confidence = std::clamp(confidence, 0.0, 1.0);
+    has_previous_ = false;
+    was_tracking_ = false;
+  };
+  if (detail) {
+    detail->candidates.clear();
+    detail->foreground_pixels = seg.foreground_pixels;
+    detail->no_head_vote = false;
+  }
+  auto stamp = [&](Clock::time_point a, Clock::time_point b, Clock::time_point c, Clock::time_point d) {
+    if (!detail) return;
+    detail->times.reduce_us = Us(t0, t1);
+    detail->times.segment_us = Us(t1, t2);
+    detail->times.match_us = Us(a, b);
+    detail->times.correlate_us = Us(c, d);
+    detail->times.total_us = Us(t0, Clock::now());
+  };
+
+  if (seg.foreground_pixels < options_.min_foreground_fraction * W * H) {
+    finish_lost(TrackStatus::kNoPerson, 1.0 - seg.foreground_pixels / (options_.min_foreground_fraction * W * H + 1));
+    result.confidence = 0.0;
+    stamp(t2, t2, t2, t2);
+    return result;
+  }
+
+  const bool use_window = options_.use_previous_window && has_previous_ && was_tracking_;
+  ComputeSignature(work_, use_window ? previous_work_ : Window{}, cfg.signature, &signature_);
+  MatchResult match;
+  const int n = options_.mode == InterpolationMode::kNearestOnly ? 1 : options_.max_candidates;
+  MatchLinear(*model_, signature_, use_window, n, &match);
+  const Clock::time_point t3 = Clock::now();
+
+  const bool no_head = match.best_no_head < options_.no_head_margin * match.best_head_no_window;
+  if (detail) detail->no_head_vote = no_head;
+  if (no_head || match.best.empty()) {
+    finish_lost(TrackStatus::kLost, 0.0);
+    stamp(t2, t3, t3, t3);
+    return result;
+  }
+
+  // Candidates: the n best, without those far worse than the best.
+  const float best_d = match.best.front().distance;
+  const auto& reps = model_->representatives();
+  struct Scored {
+    int rep;
+    double d, c, w;
+  };
+  Scored scored[256];
+  int count = 0;
+  double best_c = kNoCorrelation;
+  for (const Match& m : match.best) {
+    if (m.distance > options_.candidate_ratio * best_d + 1e-6) break;
+    const double c = PatchCorrelation(work_, reps[m.representative].patch);
+    best_c = std::min(best_c, c);
+    scored[count++] = Scored{m.representative, m.distance, c, 0.0};
+  }
+  const Clock::time_point t4 = Clock::now();
+
+  const double eps = options_.weight_epsilon;
+  double total = 0;
+  for (int i = 0; i < count; ++i) {
+    double w;
+    switch (options_.mode) {
+      case InterpolationMode::kWithoutCorrelation:
+        w = 1.0 / std::pow(std::max(scored[i].d, eps), options_.k6);
+        break;
+      case InterpolationMode::kNearestOnly:
+        w = i == 0 ? 1.0 : 0.0;
+        break;
+      case InterpolationMode::kFull:
+      default:
+        w = 1.0 / (std::pow(std::max(scored[i].d, eps), options_.k6) * std::pow(std::max(scored[i].c, eps), options_.k7));
+    }
+    scored[i].w = w;
+    total += w;
+  }
+  Window win;
+  double du = 0, dv = 0, dz = 0, ys = 0, yc = 0, pitch = 0, roll = 0;
+  for (int i = 0; i < count; ++i) {
+    const double w = scored[i].w / total;
+    scored[i].w = w;
+    const Representative& r = reps[scored[i].rep];
+    win.x0 += w * r.signature.window.x0;
+    win.y0 += w * r.signature.window.y0;
+    win.x1 += w * r.signature.window.x1;
+    win.y1 += w * r.signature.window.y1;
+    du += w * r.head_du;
+    dv += w * r.head_dv;
+    dz += w * r.head_dz_m;
+    ys += w * std::sin(r.orientation.yaw_deg * kDegToRad);
+    yc += w * std::cos(r.orientation.yaw_deg * kDegToRad);
+    pitch += w * r.orientation.pitch_deg;
+    roll += w * r.orientation.roll_deg;
+  }
+
+  if (best_c > options_.lost_correlation) {
+    finish_lost(TrackStatus::kLost, 0.5 * options_.lost_correlation / best_c);
+    stamp(t2, t3, t3, t4);
+    if (detail) {
+      for (int i = 0; i < count; ++i) {
+        detail->candidates.push_back(Candidate{scored[i].rep, scored[i].d, scored[i].c, scored[i].w,
+                                               mapping_->WorkToInput(reps[scored[i].rep].signature.window)});
+      }
+    }
+    return result;
+  }
+
+  // 3D centre: surface depth in the window plus the learned offset, back-projected.
+  const double u = win.center_x() + du * win.width(), v = win.center_y() + dv * win.height();
+  const std::optional<float> surface = SurfaceDepth(work_, win);
+  const double z = (surface ? *surface : signature_.mean_cm / 100.0) + dz;
+  Point3 head = BackProject(u, v, z, cfg.working_intrinsics);
+
+  const bool reacquired = !was_tracking_;
+  if (options_.smoothing) {
+    if (reacquired) filter_.Reset();
+    const auto s = filter_.Filter({win.x0, win.y0, win.x1, win.y1, head.x_m, head.y_m, head.z_m}, dt_s);
+    win = Window{s[0], s[1], s[2], s[3]};
+    head = Point3{s[4], s[5], s[6]};
+  }
+
+  previous_work_ = win;
+  has_previous_ = true;
+  was_tracking_ = true;
+
+  result.status = TrackStatus::kTracking;
+  const Window input_win = mapping_->WorkToInput(win);
+  result.window = input_win.ClippedTo(frame.cols(), frame.rows());
+  if (result.window.empty()) result.window = input_win;
+  result.head = head;
+  if (cfg.has_orientation) {
+    result.orientation = Orientation{std::atan2(ys, yc) / kDegToRad, pitch, roll};
+  }
+  result.confidence = std::clamp(1.0 - 0.5 * best_c / options_.lost_correlation, 0.0, 1.0);
+  stamp(t2, t3, t3, t4);
+  if (detail) {
+    for (int i = 0; i < count; ++i) {
+      detail->candidates.push_back(Candidate{scored[i].rep, scored[i].d, scored[i].c, scored[i].w,
+                                             mapping_->WorkToInput(reps[scored[i].rep].signature.window)});
+    }
+  }
+  return result;
+}
+
+}  // namespace headtrack

@@ -1,0 +1,113 @@
+// The per-stream tracker: recognition plus correlation-weighted interpolation (algorithm.md
+// sections 3 to 7) against an immutable Model.
+// Thread safety: a Tracker holds one stream's temporal state and scratch buffers, so use one per
+// stream and one thread at a time. Many Trackers may share one Model from any threads.
+// Errors: InvalidArgument for a frame or intrinsics that cannot be used (empty, wrong size).
+#ifndef HEADTRACK_CORE_TRACKER_H_
+#define HEADTRACK_CORE_TRACKER_H_
+
+#include <memory>
+#include <optional>
+#include <vector>
+
+#include "absl/status/statusor.h"
+#include "core/model.h"
+#include "core/reduce.h"
+#include "core/segmentation.h"
+#include "core/signature.h"
+#include "core/smoothing.h"
+#include "core/types.h"
+
+namespace headtrack {
+
+enum class InterpolationMode {
+  kFull,              // weights (D^K6 C^K7)^-1: the method
+  kNearestOnly,       // ablation: the single nearest representative's window
+  kWithoutCorrelation // ablation: weights D^-K6, no correlation term
+};
+
+struct TrackerOptions {
+  // At most this many candidates (the n smallest D) enter correlation and interpolation.
+  int max_candidates = 8;
+  // Candidates with D above candidate_ratio * (best D) are dropped.
+  double candidate_ratio = 1.5;
+  // Exponents of the interpolation weights (D^K6 C^K7)^-1; the paper gives 1 to 5.
+  double k6 = 1.0;
+  double k7 = 2.0;
+  // Guards D and C away from zero in the weights.
+  double weight_epsilon = 1e-3;
+  InterpolationMode mode = InterpolationMode::kFull;
+  // Fewer foreground pixels than this fraction of the working image: status no_person.
+  double min_foreground_fraction = 0.02;
+  // When even the best candidate's C exceeds this, the head is reported lost.
+  double lost_correlation = 0.45;
+  // A "no head" representative nearer than this factor times the best head representative's D
+  // (both without the window term) reports the head lost.
+  double no_head_margin = 1.0;
+  // Use the previous window in D (the K3 term). Always off on the first frame and after a loss.
+  bool use_previous_window = true;
+  // One-euro smoothing of the window and 3D centre; reset on re-acquisition.
+  bool smoothing = false;
+  OneEuroOptions smoothing_options;
+
+  absl::Status Validate() const;
+};
+
+// One candidate of a tracked frame, for rendering and inspection.
+struct Candidate {
+  int representative = -1;
+  double distance = 0;     // D
+  double correlation = 0;  // C
+  double weight = 0;       // normalized interpolation weight
+  Window window;           // input pixels
+};
+
+struct StageTimes {
+  double reduce_us = 0, segment_us = 0, match_us = 0, correlate_us = 0, total_us = 0;
+};
+
+struct TrackDetail {
+  std::vector<Candidate> candidates;
+  int foreground_pixels = 0;
+  bool no_head_vote = false;
+  StageTimes times;
+};
+
+class Tracker {
+ public:
+  Tracker(std::shared_ptr<const Model> model, TrackerOptions options = {});
+
+  // Tracks one frame (metres) from a camera with `intrinsics`. `dt_s` is the time since the
+  // previous frame (for smoothing; <= 0 means 1/30 s). `detail` may be null.
+  absl::StatusOr<TrackResult> Track(const DepthImage& frame, const Intrinsics& intrinsics, double dt_s = 0,
+                                    TrackDetail* detail = nullptr);
+
+  // Forgets the previous window, as after a loss.
+  void Reset();
+  // Seeds the previous window (input pixels), e.g. from a stateless request.
+  void SetPreviousWindow(const Window& input_window, const Intrinsics& intrinsics, int width, int height);
+
+  const Model& model() const { return *model_; }
+  const std::shared_ptr<const Model>& model_ptr() const { return model_; }
+  const TrackerOptions& options() const { return options_; }
+  // The working-resolution foreground of the last frame (for rendering).
+  const DepthImage& last_foreground() const { return work_; }
+
+ private:
+  absl::Status PrepareMapping(int width, int height, const Intrinsics& intrinsics);
+
+  std::shared_ptr<const Model> model_;
+  TrackerOptions options_;
+  Segmenter segmenter_;
+  std::optional<CameraMapping> mapping_;
+  DepthImage work_;
+  Signature signature_;
+  bool has_previous_ = false;
+  Window previous_work_;
+  bool was_tracking_ = false;
+  OneEuroFilter<7> filter_;
+};
+
+}  // namespace headtrack
+
+#endif  // HEADTRACK_CORE_TRACKER_H_

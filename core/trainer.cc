@@ -1,0 +1,298 @@
+#include "core/trainer.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <set>
+#include <thread>
+
+#include "absl/strings/str_cat.h"
+#include "absl/strings/str_format.h"
+#include "absl/strings/str_join.h"
+#include "core/head_position.h"
+#include "core/reduce.h"
+#include "core/status_macros.h"
+
+namespace headtrack {
+namespace {
+
+// One training frame after preprocessing (working resolution).
+struct Sample {
+  int sequence = 0, frame = 0;
+  bool mirrored = false;
+  bool usable = false;  // enough foreground
+  bool visible = false;
+  Signature signature;
+  Patch patch;
+  float head_du = 0, head_dv = 0, head_dz_m = 0;
+  bool has_orientation = false;
+  Orientation orientation;
+  double bucket_depth_m = 0;
+};
+
+void MirrorImage(DepthImage* img) { *img = img->rowwise().reverse().eval(); }
+
+Window MirrorWindow(const Window& w, int cols) { return Window{cols - w.x1, w.y0, cols - w.x0, w.y1}; }
+
+int ResolveThreads(int t) { return t > 0 ? t : std::max(1u, std::thread::hardware_concurrency()); }
+
+}  // namespace
+
+absl::Status TrainerOptions::Validate() const {
+  if (working_width < 8 || working_height < 8 || working_width > kMaxWorkingSize ||
+      working_height > kMaxWorkingSize) {
+    return absl::InvalidArgumentError(absl::StrCat("working size ", working_width, "x", working_height,
+                                                   " is outside 8..", kMaxWorkingSize));
+  }
+  HT_RETURN_IF_ERROR(segmentation.Validate());
+  HT_RETURN_IF_ERROR(distance.Validate());
+  HT_RETURN_IF_ERROR(clustering.Validate());
+  if (!(signature.k_depth_m > segmentation.far_m)) {
+    return absl::InvalidArgumentError("signature k_depth_m must exceed the depth gate's far_m");
+  }
+  if (!(min_foreground_fraction >= 0 && min_foreground_fraction < 1)) {
+    return absl::InvalidArgumentError("min_foreground_fraction must be in [0, 1)");
+  }
+  if (threads < 0) return absl::InvalidArgumentError("threads must be >= 0");
+  return absl::OkStatus();
+}
+
+std::string TrainerOptions::ToText() const {
+  const auto& s = segmentation;
+  const auto& d = distance;
+  const auto& c = clustering;
+  return absl::StrFormat(
+      "working_size=%dx%d\nsegmentation.near_m=%g\nsegmentation.far_m=%g\nsegmentation.connect_step_m=%g\n"
+      "segmentation.min_component_fraction=%g\nsegmentation.keep_depth_band_m=%g\nsignature.k_depth_m=%g\n"
+      "distance.k1..k5=%g,%g,%g,%g,%g\nclustering.grid_px=%g\nclustering.depth_bin_m=%g\n"
+      "clustering.initial_k_fraction=%g\nclustering.min_members=%d\nclustering.max_iterations=%d\n"
+      "clustering.seed=%d\nlearn_no_head=%d\nmirror=%d\nmin_foreground_fraction=%g\ndefault_head_dz_m=%g\n",
+      working_width, working_height, s.near_m, s.far_m, s.connect_step_m, s.min_component_fraction,
+      s.keep_depth_band_m, signature.k_depth_m, d.k1_mean, d.k2_stddev, d.k3_window, d.k4_rows, d.k5_cols,
+      c.grid_px, c.depth_bin_m, c.initial_k_fraction, c.min_members, c.max_iterations, c.seed, learn_no_head,
+      mirror, min_foreground_fraction, default_head_dz_m);
+}
+
+Intrinsics WorkingIntrinsics(int input_width, int input_height, const Intrinsics& in, int work_width,
+                             int work_height) {
+  const double s = static_cast<double>(work_width) / input_width;
+  Intrinsics k;
+  k.fx_px = in.fx_px * s;
+  k.fy_px = in.fx_px * s;  // square working pixels
+  k.cx_px = in.cx_px * s;
+  // Centre the input's rows in the working image when the aspect ratios differ.
+  k.cy_px = in.cy_px * s + 0.5 * (work_height - input_height * s);
+  return k;
+}
+
+absl::StatusOr<std::shared_ptr<const Model>> TrainModel(const std::vector<const LabelledSequence*>& sequences,
+                                                        const TrainerOptions& options,
+                                                        const TrainProgressFn& progress,
+                                                        const std::atomic<bool>* cancel) {
+  const auto t0 = std::chrono::steady_clock::now();
+  HT_RETURN_IF_ERROR(options.Validate());
+  if (sequences.empty()) return absl::InvalidArgumentError("training needs at least one sequence");
+  for (const LabelledSequence* s : sequences) {
+    if (s->labels.size() != s->frames.size()) {
+      return absl::InvalidArgumentError(absl::StrCat("sequence '", s->name, "' has ", s->frames.size(),
+                                                     " frames but ", s->labels.size(),
+                                                     " labels: training needs labelled sequences"));
+    }
+  }
+  const int W = options.working_width, H = options.working_height;
+  const SequenceInfo& first = sequences[0]->info;
+  const Intrinsics work_k = WorkingIntrinsics(first.width, first.height, first.intrinsics, W, H);
+  std::vector<CameraMapping> mappings;
+  std::vector<std::pair<int, int>> jobs;  // (sequence, frame)
+  bool any_orientation = false, any_head = false;
+  std::set<std::string> subjects;
+  for (size_t si = 0; si < sequences.size(); ++si) {
+    const LabelledSequence& s = *sequences[si];
+    HT_ASSIGN_OR_RETURN(CameraMapping m, CameraMapping::Create(s.info.width, s.info.height, s.info.intrinsics, W, H,
+                                                               work_k));
+    mappings.push_back(std::move(m));
+    for (size_t f = 0; f < s.frames.size(); ++f) {
+      if (s.frames[f].cols() != s.info.width || s.frames[f].rows() != s.info.height) {
+        return absl::InvalidArgumentError(absl::StrCat("sequence '", s.name, "' frame ", f, " is ",
+                                                       s.frames[f].cols(), "x", s.frames[f].rows(), ", expected ",
+                                                       s.info.width, "x", s.info.height));
+      }
+      jobs.emplace_back(static_cast<int>(si), static_cast<int>(f));
+      any_orientation |= s.labels[f].orientation.has_value();
+      any_head |= s.labels[f].head.has_value();
+    }
+    if (!s.info.subject.empty()) subjects.insert(s.info.subject);
+  }
+
+  const int copies = options.mirror ? 2 : 1;
+  std::vector<Sample> samples(jobs.size() * copies);
+  const int threads = ResolveThreads(options.threads);
+  std::atomic<int64_t> next{0}, done{0};
+  std::atomic<bool> cancelled{false};
+  const int min_fg = static_cast<int>(options.min_foreground_fraction * W * H);
+  auto preprocess = [&]() {
+    Segmenter segmenter(options.segmentation);
+    DepthImage work;
+    for (int64_t j = next++; j < static_cast<int64_t>(jobs.size()); j = next++) {
+      if (cancel && cancel->load()) {
+        cancelled = true;
+        return;
+      }
+      const auto [si, f] = jobs[j];
+      const LabelledSequence& s = *sequences[si];
+      const FrameLabel& label = s.labels[f];
+      mappings[si].Reduce(s.frames[f], &work);
+      const SegmentationResult seg = segmenter.Segment(&work);
+      for (int copy = 0; copy < copies; ++copy) {
+        Sample& out = samples[j * copies + copy];
+        out.sequence = si;
+        out.frame = f;
+        out.mirrored = copy == 1;
+        if (copy == 1) MirrorImage(&work);
+        out.usable = seg.foreground_pixels >= min_fg;
+        Window w = mappings[si].InputToWork(label.window).ClippedTo(W, H);
+        if (copy == 1) w = MirrorWindow(w, W);
+        out.visible = label.visible && !w.empty();
+        if (!out.visible) w = Window{};
+        ComputeSignature(work, w, options.signature, &out.signature);
+        if (!out.visible) continue;
+        out.patch = CutPatch(work, w);
+        const std::optional<float> surface = SurfaceDepth(work, w);
+        out.bucket_depth_m = label.head ? label.head->z_m : surface.value_or(0.f);
+        if (label.head && surface && label.head->z_m > 0) {
+          // The label's centre, seen by the working camera.
+          double u, v;
+          Project(*label.head, s.info.intrinsics, &u, &v);
+          Window p = mappings[si].InputToWork(Window{u, v, u, v});
+          double uw = p.x0;
+          if (copy == 1) uw = W - uw;
+          out.head_du = static_cast<float>((uw - w.center_x()) / std::max(1.0, w.width()));
+          out.head_dv = static_cast<float>((p.y0 - w.center_y()) / std::max(1.0, w.height()));
+          out.head_dz_m = static_cast<float>(label.head->z_m - *surface);
+        } else {
+          out.head_dz_m = static_cast<float>(options.default_head_dz_m);
+        }
+        if (label.orientation) {
+          out.has_orientation = true;
+          out.orientation = *label.orientation;
+          if (copy == 1) {
+            out.orientation.yaw_deg = -out.orientation.yaw_deg;
+            out.orientation.roll_deg = -out.orientation.roll_deg;
+          }
+        }
+      }
+      const int64_t d = ++done;
+      if (progress && (d % 256 == 0 || d == static_cast<int64_t>(jobs.size()))) {
+        progress(d, static_cast<int64_t>(jobs.size()), "signatures");
+      }
+    }
+  };
+  {
+    std::vector<std::thread> pool;
+    for (int t = 1; t < threads; ++t) pool.emplace_back(preprocess);
+    preprocess();
+    for (auto& t : pool) t.join();
+  }
+  if (cancelled) return absl::CancelledError("training cancelled");
+
+  // k-means features: the signature scaled so squared distances follow D's weights.
+  const int dim = 6 + H + W;
+  auto feature = [&](const Sample& s, Eigen::Ref<Eigen::RowVectorXf, 0, Eigen::InnerStride<>> x) {
+    const DistanceOptions& d = options.distance;
+    x[0] = static_cast<float>(d.k1_mean * s.signature.mean_cm);
+    x[1] = static_cast<float>(d.k2_stddev * s.signature.stddev_cm);
+    const Window& w = s.signature.window;
+    const float k3 = static_cast<float>(d.k3_window);
+    x[2] = k3 * w.x0;
+    x[3] = k3 * w.y0;
+    x[4] = k3 * w.x1;
+    x[5] = k3 * w.y1;
+    const float k4 = std::sqrt(static_cast<float>(d.k4_rows)), k5 = std::sqrt(static_cast<float>(d.k5_cols));
+    for (int r = 0; r < H; ++r) {
+      const uint64_t bit = uint64_t{1} << (r % 64);
+      x[6 + r] = k4 * ((s.signature.row_bits.pos[r / 64] & bit) ? 1.f : (s.signature.row_bits.neg[r / 64] & bit) ? -1.f : 0.f);
+    }
+    for (int c = 0; c < W; ++c) {
+      const uint64_t bit = uint64_t{1} << (c % 64);
+      x[6 + H + c] = k5 * ((s.signature.col_bits.pos[c / 64] & bit) ? 1.f : (s.signature.col_bits.neg[c / 64] & bit) ? -1.f : 0.f);
+    }
+  };
+
+  std::vector<int> pos_idx, neg_idx;
+  for (size_t i = 0; i < samples.size(); ++i) {
+    if (!samples[i].usable) continue;
+    (samples[i].visible ? pos_idx : neg_idx).push_back(static_cast<int>(i));
+  }
+  if (pos_idx.empty()) {
+    return absl::FailedPreconditionError("no training frame has a visible head with enough foreground");
+  }
+  ClusteringOptions copt = options.clustering;
+  copt.threads = threads;
+  auto cluster_set = [&](const std::vector<int>& idx, bool negative) -> absl::StatusOr<ClusteringResult> {
+    Eigen::MatrixXf x(idx.size(), dim);
+    std::vector<BucketKey> keys(idx.size());
+    for (size_t i = 0; i < idx.size(); ++i) {
+      const Sample& s = samples[idx[i]];
+      feature(s, x.row(i));
+      keys[i] = negative ? BucketKey{0, 0, 0}
+                         : MakeBucketKey(s.signature.window.center_x(), s.signature.window.center_y(),
+                                         s.bucket_depth_m, copt);
+    }
+    return ClusterByLocation(x, keys, copt);
+  };
+  if (progress) progress(0, 1, "clustering");
+  HT_ASSIGN_OR_RETURN(ClusteringResult pos, cluster_set(pos_idx, false));
+  ClusteringResult neg;
+  if (options.learn_no_head && !neg_idx.empty()) {
+    HT_ASSIGN_OR_RETURN(neg, cluster_set(neg_idx, true));
+  }
+  if (cancel && cancel->load()) return absl::CancelledError("training cancelled");
+  if (progress) progress(1, 1, "clustering");
+
+  std::vector<Representative> reps;
+  auto emit = [&](const ClusteringResult& cr, const std::vector<int>& idx, bool negative) {
+    for (const Cluster& c : cr.clusters) {
+      const Sample& s = samples[idx[c.representative]];
+      Representative r;
+      r.signature = s.signature;
+      r.negative = negative;
+      r.patch = s.patch;
+      r.head_du = s.head_du;
+      r.head_dv = s.head_dv;
+      r.head_dz_m = s.head_dz_m;
+      r.has_orientation = s.has_orientation;
+      r.orientation = s.orientation;
+      r.source_sequence = s.sequence;
+      r.source_frame = s.frame;
+      r.bucket = negative ? -1 : c.bucket;
+      reps.push_back(std::move(r));
+    }
+  };
+  emit(pos, pos_idx, false);
+  emit(neg, neg_idx, true);
+
+  ModelConfig config;
+  config.working_width = W;
+  config.working_height = H;
+  config.working_intrinsics = work_k;
+  config.segmentation = options.segmentation;
+  config.signature = options.signature;
+  config.distance = options.distance;
+  config.default_head_dz_m = options.default_head_dz_m;
+  config.has_orientation = any_orientation;
+  config.training_options_text = options.ToText();
+  (void)any_head;
+
+  TrainingSummary summary;
+  summary.sequences = static_cast<int64_t>(sequences.size());
+  summary.frames = static_cast<int64_t>(jobs.size());
+  for (const auto& [si, f] : jobs) summary.visible_frames += sequences[si]->labels[f].visible;
+  summary.location_buckets = static_cast<int64_t>(pos.buckets.size());
+  summary.representatives = static_cast<int64_t>(reps.size());
+  summary.negative_representatives = static_cast<int64_t>(neg.clusters.size());
+  summary.subjects = absl::StrJoin(subjects, ",");
+  summary.train_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return Model::Create(std::move(config), std::move(summary), std::move(reps));
+}
+
+}  // namespace headtrack

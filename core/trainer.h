@@ -1,0 +1,62 @@
+// Training: labelled sequences -> an immutable Model, by knowledge-based clustering.
+// Thread safety: TrainModel() is reentrant; it uses `threads` worker threads internally and its
+// result does not depend on their scheduling (same inputs and seed give the same model).
+// Errors: InvalidArgument for bad options or unlabelled/inconsistent sequences, Cancelled when
+// `cancel` becomes true, FailedPrecondition when no frame has a visible head.
+#ifndef HEADTRACK_CORE_TRAINER_H_
+#define HEADTRACK_CORE_TRAINER_H_
+
+#include <atomic>
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "absl/status/statusor.h"
+#include "core/clustering.h"
+#include "core/dataset.h"
+#include "core/model.h"
+
+namespace headtrack {
+
+struct TrainerOptions {
+  // The model's working resolution. Every frame is reduced to it; the working camera covers the
+  // first sequence's horizontal field of view with square pixels.
+  int working_width = 64;
+  int working_height = 64;
+  SegmentationOptions segmentation;
+  SignatureOptions signature;
+  DistanceOptions distance;
+  ClusteringOptions clustering;
+  // Keep clustered frames without a visible head as "no head" representatives, so the tracker can
+  // recognise an empty scene instead of inventing a window.
+  bool learn_no_head = true;
+  // Frames with less foreground than this fraction of the image are not learned from.
+  double min_foreground_fraction = 0.02;
+  // Also learn each frame mirrored left-right (labels mirrored too): doubles the poses seen.
+  bool mirror = true;
+  // Surface-to-centre depth offset used when a label has no 3D centre: about half a head's depth.
+  double default_head_dz_m = 0.09;
+  // Worker threads for preprocessing and clustering; 0 means hardware concurrency.
+  int threads = 0;
+
+  absl::Status Validate() const;
+  // "key=value" lines, stored in the model for people reading it.
+  std::string ToText() const;
+};
+
+// Called with (done, total, stage name) as training advances; may be called from worker threads.
+using TrainProgressFn = std::function<void(int64_t done, int64_t total, const std::string& stage)>;
+
+absl::StatusOr<std::shared_ptr<const Model>> TrainModel(const std::vector<const LabelledSequence*>& sequences,
+                                                        const TrainerOptions& options,
+                                                        const TrainProgressFn& progress = nullptr,
+                                                        const std::atomic<bool>* cancel = nullptr);
+
+// The working camera for a sequence camera: same horizontal field of view, square pixels, centred.
+Intrinsics WorkingIntrinsics(int input_width, int input_height, const Intrinsics& input, int work_width,
+                             int work_height);
+
+}  // namespace headtrack
+
+#endif  // HEADTRACK_CORE_TRAINER_H_

@@ -1,0 +1,16 @@
+// Tracker options from command-line flags (--smoothing, --mode), shared by track, render, bench.
+// Errors: InvalidArgument for an unknown --mode.
+#ifndef HEADTRACK_TOOLS_TRACKER_FLAGS_H_
+#define HEADTRACK_TOOLS_TRACKER_FLAGS_H_
+
+#include "absl/status/statusor.h"
+#include "core/tracker.h"
+#include "tools/flags.h"
+
+namespace headtrack::tools {
+
+absl::StatusOr<TrackerOptions> TrackerOptionsFromFlags(const FlagParser& flags);
+
+}  // namespace headtrack::tools
+
+#endif  // HEADTRACK_TOOLS_TRACKER_FLAGS_H_
