@@ -1,6 +1,6 @@
 // A labelled depth movie held in memory: what training, tracking and evaluation consume.
 // Thread safety: a plain value; safe to read from many threads.
-// Errors: LoadSequence() returns the SequenceReader's errors unchanged.
+// Errors: LoadSequence() returns the SequenceReader's errors unchanged; SaveSequence() the writer's.
 #ifndef HEADTRACK_CORE_DATASET_H_
 #define HEADTRACK_CORE_DATASET_H_
 
@@ -23,7 +23,8 @@ struct LabelledSequence {
 // Reads a whole headtrack-sequence directory into memory.
 absl::StatusOr<LabelledSequence> LoadSequence(const std::string& dir);
 
-// Writes `seq` as a headtrack-sequence directory (labels.csv only when labelled).
+// Writes `seq` as a headtrack-sequence directory (labels.csv only when labelled). Returns the
+// SequenceWriter's errors, or InvalidArgument when labels is neither empty nor one per frame.
 absl::Status SaveSequence(const LabelledSequence& seq, const std::string& dir);
 
 }  // namespace headtrack
