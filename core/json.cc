@@ -385,6 +385,12 @@ std::string FormatJsonString(absl::string_view s) {
 std::string FormatJsonNumber(double v) {
   if (!std::isfinite(v)) return "null";
   char buf[32];
+  // Whole numbers print as integers ("30", not "3e+01"); others take the fewest significant digits
+  // that round-trip, which for a non-integer never needs an exponent unless it is tiny.
+  if (v == std::floor(v) && std::abs(v) < 1e15) {
+    std::snprintf(buf, sizeof(buf), "%.0f", v);
+    return buf;
+  }
   for (int precision = 1; precision <= 17; ++precision) {
     std::snprintf(buf, sizeof(buf), "%.*g", precision, v);
     double back = 0;

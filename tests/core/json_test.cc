@@ -93,11 +93,16 @@ TEST(JsonWriter, EscapesStringsSoThatTheyParseBack) {
 
 TEST(JsonWriter, WritesTheShortestNumberThatRoundTrips) {
   EXPECT_EQ(FormatJsonNumber(32.0), "32");
+  EXPECT_EQ(FormatJsonNumber(30.0), "30");
+  EXPECT_EQ(FormatJsonNumber(320.0), "320");
+  EXPECT_EQ(FormatJsonNumber(-100000.0), "-100000");
+  EXPECT_EQ(FormatJsonNumber(575.816), "575.816");
+  EXPECT_EQ(FormatJsonNumber(1e20), "1e+20");
   EXPECT_EQ(FormatJsonNumber(55.4), "55.4");
   EXPECT_EQ(FormatJsonNumber(0.001), "0.001");
   EXPECT_EQ(FormatJsonNumber(-1.5), "-1.5");
   EXPECT_EQ(FormatJsonNumber(std::nan("")), "null");
-  for (double v : {0.1, 1.0 / 3.0, 575.816, 1e-300, 6.02214076e23}) {
+  for (double v : {0.1, 1.0 / 3.0, 575.816, 1e-300, 6.02214076e23, 12345.5, -0.0}) {
     absl::StatusOr<JsonValue> back = ParseJson(FormatJsonNumber(v), "n");
     ASSERT_TRUE(back.ok()) << back.status();
     EXPECT_EQ(back->number_value(), v);

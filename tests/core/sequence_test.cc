@@ -119,6 +119,9 @@ TEST(SequenceJson, OmitsAbsentSubjectAndSensor) {
   const std::string written = FormatSequenceJson(info);
   EXPECT_EQ(written.find("subject"), std::string::npos);
   EXPECT_EQ(written.find("sensor"), std::string::npos);
+  EXPECT_NE(written.find("\"fps\": 25,"), std::string::npos) << written;
+  EXPECT_NE(written.find("\"cx_px\": 4,"), std::string::npos) << written;
+  EXPECT_EQ(written.substr(0, 34), "{\n  \"format\": \"headtrack-sequence\"");
   absl::StatusOr<SequenceInfo> back = ParseSequenceJson(written, "s.json");
   ASSERT_TRUE(back.ok()) << back.status();
   EXPECT_EQ(back->width, 8);
