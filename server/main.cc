@@ -1,0 +1,127 @@
+// headtrackd: the head-tracking server. Prints one "headtrackd ready ..." line with the bound
+// addresses once a model serves, and drains gracefully on SIGTERM or SIGINT.
+#include <signal.h>
+
+#include <cstdio>
+#include <cstdlib>
+#include <map>
+#include <string>
+#include <vector>
+
+#include <grpcpp/ext/proto_server_reflection_plugin.h>
+
+#include "absl/strings/numbers.h"
+#include "absl/strings/str_cat.h"
+#include "server/server.h"
+
+namespace {
+
+constexpr char kUsage[] = R"(usage: headtrackd [flags]
+
+Serves head tracking over gRPC (headtrack.v1.HeadTracker, headtrack.v1.Bench, grpc.health.v1,
+server reflection) and Prometheus metrics over HTTP.
+
+flags:
+  --grpc-address HOST:PORT      gRPC address (default 0.0.0.0:50051; port 0 picks one)
+  --metrics-address HOST:PORT   metrics endpoint (default 0.0.0.0:9464; port 0 picks one; "off" disables)
+  --model-repository DIR        serve DIR/<model>/<version>/model.htm, polling for new versions;
+                                without it, a built-in "default" model is trained at startup
+  --data-root DIR               root for sequences named in Train requests
+  --poll-interval-ms N          repository poll interval (default 1000; 0 disables polling)
+  --max-message-bytes N         largest message in either direction (default 8388608)
+  --drain-timeout-s S           graceful shutdown deadline (default 10)
+  --max-connection-age-ms N     close connections after N ms so clients re-resolve (default 0: never)
+  --max-versions N              versions of each model kept loaded (default 3; 0: all)
+  --training-threads N          trainer threads (default 1)
+
+Once serving it prints one line:
+  headtrackd ready grpc=HOST:PORT metrics=HOST:PORT|off models=NAME:VERSION,...|none)";
+
+int UsageError(const std::string& message) {
+  std::fprintf(stderr, "headtrackd: %s\n\n%s\n", message.c_str(), kUsage);
+  return 2;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  const std::vector<std::string> value_flags = {
+      "grpc-address",      "metrics-address",    "model-repository",      "data-root",    "poll-interval-ms",
+      "max-message-bytes", "drain-timeout-s",    "max-connection-age-ms", "max-versions", "training-threads"};
+  std::map<std::string, std::string> flags;
+  for (int i = 1; i < argc; ++i) {
+    std::string arg = argv[i];
+    if (arg == "--help" || arg == "-h") {
+      std::printf("%s\n", kUsage);
+      return 0;
+    }
+    if (arg.rfind("--", 0) != 0) return UsageError(absl::StrCat("unexpected argument \"", arg, "\""));
+    arg = arg.substr(2);
+    std::string value;
+    const size_t eq = arg.find('=');
+    if (eq != std::string::npos) {
+      value = arg.substr(eq + 1);
+      arg = arg.substr(0, eq);
+    } else if (i + 1 < argc) {
+      value = argv[++i];
+    } else {
+      return UsageError(absl::StrCat("--", arg, " needs a value"));
+    }
+    bool known = false;
+    for (const std::string& f : value_flags) known = known || f == arg;
+    if (!known) return UsageError(absl::StrCat("unknown flag --", arg));
+    flags[arg] = value;
+  }
+
+  headtrack::server::ServerOptions options;
+  auto get_int = [&](const std::string& name, int* out) {
+    if (flags.count(name) == 0) return true;
+    return absl::SimpleAtoi(flags[name], out);
+  };
+  if (flags.count("grpc-address") > 0) options.grpc_address = flags["grpc-address"];
+  if (flags.count("metrics-address") > 0) {
+    options.metrics_address = flags["metrics-address"] == "off" ? "" : flags["metrics-address"];
+  }
+  if (flags.count("model-repository") > 0) options.model_repository = flags["model-repository"];
+  if (flags.count("data-root") > 0) options.data_root = flags["data-root"];
+  if (flags.count("drain-timeout-s") > 0 && !absl::SimpleAtod(flags["drain-timeout-s"], &options.drain_timeout_s)) {
+    return UsageError("--drain-timeout-s needs a number");
+  }
+  for (const auto& [name, field] : std::vector<std::pair<std::string, int*>>{
+           {"poll-interval-ms", &options.poll_interval_ms},
+           {"max-message-bytes", &options.max_message_bytes},
+           {"max-connection-age-ms", &options.max_connection_age_ms},
+           {"max-versions", &options.max_versions},
+           {"training-threads", &options.training_threads}}) {
+    if (!get_int(name, field)) return UsageError(absl::StrCat("--", name, " needs an integer"));
+  }
+
+  // Signals are taken synchronously by this thread; every thread started later inherits the mask.
+  sigset_t signals;
+  sigemptyset(&signals);
+  sigaddset(&signals, SIGTERM);
+  sigaddset(&signals, SIGINT);
+  pthread_sigmask(SIG_BLOCK, &signals, nullptr);
+  signal(SIGPIPE, SIG_IGN);
+
+  grpc::reflection::InitProtoReflectionServerBuilderPlugin();
+  auto server = headtrack::server::HeadtrackServer::Start(options);
+  if (!server.ok()) {
+    std::fprintf(stderr, "headtrackd: %s\n", server.status().ToString().c_str());
+    return 1;
+  }
+  if (absl::Status s = (*server)->WaitUntilReady(); !s.ok()) {
+    std::fprintf(stderr, "headtrackd: %s\n", s.ToString().c_str());
+    return 1;
+  }
+  std::printf("%s\n", (*server)->ReadyLine().c_str());
+  std::fflush(stdout);
+
+  int sig = 0;
+  sigwait(&signals, &sig);
+  std::fprintf(stderr, "headtrackd: signal %d, draining (deadline %.1f s)\n", sig, options.drain_timeout_s);
+  (*server)->Shutdown();
+  server->reset();
+  std::fprintf(stderr, "headtrackd: stopped\n");
+  return 0;
+}

@@ -1,0 +1,200 @@
+#include "server/server.h"
+
+#include <algorithm>
+#include <chrono>
+#include <map>
+#include <utility>
+
+#include <grpcpp/health_check_service_interface.h>
+
+#include "absl/strings/str_cat.h"
+#include "absl/strings/str_join.h"
+#include "core/status_macros.h"
+#include "server/background_loader.h"
+#include "server/bench_service.h"
+#include "server/drain_registry.h"
+#include "server/embedded_model.h"
+#include "server/headtracker_service.h"
+#include "server/metrics.h"
+#include "server/model_repository.h"
+#include "server/training_runner.h"
+
+namespace headtrack::server {
+namespace {
+
+constexpr char kServiceName[] = "headtrack.v1.HeadTracker";
+
+// "host:port" with the port replaced by the one actually bound.
+std::string WithPort(const std::string& address, int port) {
+  const size_t colon = address.rfind(':');
+  return absl::StrCat(colon == std::string::npos ? address : address.substr(0, colon), ":", port);
+}
+
+}  // namespace
+
+absl::Status ServerOptions::Validate() const {
+  if (grpc_address.empty() || grpc_address.rfind(':') == std::string::npos) {
+    return absl::InvalidArgumentError(absl::StrCat("--grpc-address must be HOST:PORT, got \"", grpc_address, "\""));
+  }
+  if (!metrics_address.empty() && metrics_address.rfind(':') == std::string::npos) {
+    return absl::InvalidArgumentError(absl::StrCat("--metrics-address must be HOST:PORT, got \"", metrics_address, "\""));
+  }
+  if (max_message_bytes < 1024) return absl::InvalidArgumentError("--max-message-bytes must be at least 1024");
+  if (!(drain_timeout_s >= 0)) return absl::InvalidArgumentError("--drain-timeout-s must be >= 0");
+  if (max_connection_age_ms < 0) return absl::InvalidArgumentError("--max-connection-age-ms must be >= 0");
+  if (max_versions < 0) return absl::InvalidArgumentError("--max-versions must be >= 0");
+  if (training_threads < 1) return absl::InvalidArgumentError("--training-threads must be >= 1");
+  if (max_upload_bytes < 1) return absl::InvalidArgumentError("max_upload_bytes must be positive");
+  return absl::OkStatus();
+}
+
+absl::StatusOr<std::unique_ptr<HeadtrackServer>> HeadtrackServer::Start(ServerOptions options) {
+  HT_RETURN_IF_ERROR(options.Validate());
+  std::unique_ptr<HeadtrackServer> s(new HeadtrackServer());
+  s->options_ = options;
+  HT_ASSIGN_OR_RETURN(s->metrics_, Metrics::Create(options.metrics_address));
+  RepositoryOptions repo;
+  repo.root = options.model_repository;
+  repo.max_versions = options.max_versions;
+  HT_ASSIGN_OR_RETURN(s->repository_, ModelRepository::Create(repo, s->metrics_.get()));
+  TrainingRunnerOptions training;
+  training.data_root = options.data_root;
+  training.default_threads = options.training_threads;
+  s->runner_ = std::make_unique<TrainingRunner>(training, s->repository_.get(), s->metrics_.get());
+  s->drain_ = std::make_unique<DrainRegistry>();
+  // Polling starts once the server is built (below); the loader also runs LoadModel/UnloadModel.
+  s->loader_ = std::make_unique<BackgroundLoader>(
+      s->repository_.get(), options.model_repository.empty() || options.poll_interval_ms <= 0
+                                ? absl::ZeroDuration()
+                                : absl::Milliseconds(options.poll_interval_ms));
+  ServiceDeps deps;
+  deps.repository = s->repository_.get();
+  deps.metrics = s->metrics_.get();
+  deps.drain = s->drain_.get();
+  deps.runner = s->runner_.get();
+  deps.loader = s->loader_.get();
+  deps.max_upload_bytes = options.max_upload_bytes;
+  s->service_ = std::make_unique<HeadTrackerService>(deps);
+  s->bench_ = std::make_unique<BenchService>(s->metrics_.get());
+
+  grpc::EnableDefaultHealthCheckService(true);
+  grpc::ServerBuilder builder;
+  builder.AddListeningPort(options.grpc_address, grpc::InsecureServerCredentials(), &s->grpc_port_);
+  builder.SetMaxReceiveMessageSize(options.max_message_bytes);
+  builder.SetMaxSendMessageSize(options.max_message_bytes);
+  if (options.max_connection_age_ms > 0) {
+    builder.AddChannelArgument(GRPC_ARG_MAX_CONNECTION_AGE_MS, options.max_connection_age_ms);
+    // Streams on an aged connection get the drain deadline to finish before it is closed.
+    builder.AddChannelArgument(GRPC_ARG_MAX_CONNECTION_AGE_GRACE_MS,
+                               static_cast<int>(options.drain_timeout_s * 1000));
+  }
+  builder.RegisterService(s->service_.get());
+  builder.RegisterService(s->bench_.get());
+  s->server_ = builder.BuildAndStart();
+  if (s->server_ == nullptr || s->grpc_port_ == 0) {
+    return absl::UnavailableError(absl::StrCat("cannot listen on ", options.grpc_address));
+  }
+  s->grpc_address_ = WithPort(options.grpc_address, s->grpc_port_);
+  // Not ready until a model serves (the default health service would say SERVING for "").
+  grpc::HealthCheckServiceInterface* health = s->server_->GetHealthCheckService();
+  health->SetServingStatus(false);
+  health->SetServingStatus(kServiceName, false);
+
+  HeadtrackServer* self = s.get();
+  s->repository_->SetOnChange([self] { self->OnModelsChanged(); });
+  if (options.model_repository.empty() && options.embedded_default) {
+    s->loader_->Post([self](bool run) {
+      absl::Status status = absl::UnavailableError("the server shut down before the default model was trained");
+      if (run) {
+        absl::StatusOr<std::shared_ptr<const Model>> model = TrainEmbeddedModel(self->options_.training_threads);
+        status = model.status();
+        if (model.ok()) status = self->repository_->Publish(kEmbeddedModelName, *model).status();
+      }
+      {
+        absl::MutexLock lock(&self->mu_);
+        self->ready_status_ = status;
+      }
+      self->ready_.Notify();
+    });
+  } else {
+    s->loader_->Post([self](bool run) {
+      absl::Status status = run ? self->repository_->Poll() : absl::UnavailableError("shut down");
+      {
+        absl::MutexLock lock(&self->mu_);
+        self->ready_status_ = status;
+      }
+      self->ready_.Notify();
+    });
+  }
+  return s;
+}
+
+HeadtrackServer::~HeadtrackServer() {
+  Shutdown();
+  // The exposer (inside metrics_) goes first, then the rest in reverse order of creation.
+  server_.reset();
+  bench_.reset();
+  service_.reset();
+  loader_.reset();
+  runner_.reset();
+  drain_.reset();
+  repository_.reset();
+  metrics_.reset();
+}
+
+absl::Status HeadtrackServer::WaitUntilReady() {
+  ready_.WaitForNotification();
+  absl::MutexLock lock(&mu_);
+  return ready_status_;
+}
+
+const std::string& HeadtrackServer::metrics_address() const { return metrics_->bound_address(); }
+
+void HeadtrackServer::OnModelsChanged() {
+  const std::vector<std::pair<std::string, int64_t>> versions = repository_->AvailableVersions();
+  metrics_->SetServedVersions(versions);
+  bool shut;
+  {
+    absl::MutexLock lock(&mu_);
+    shut = shut_down_;
+  }
+  if (shut || server_ == nullptr) return;
+  const bool serving = !versions.empty();
+  grpc::HealthCheckServiceInterface* health = server_->GetHealthCheckService();
+  health->SetServingStatus(serving);
+  health->SetServingStatus(kServiceName, serving);
+}
+
+std::string HeadtrackServer::ReadyLine() const {
+  std::map<std::string, int64_t> latest;
+  for (const auto& [name, version] : repository_->AvailableVersions()) {
+    latest[name] = std::max(latest[name], version);
+  }
+  std::vector<std::string> models;
+  for (const auto& [name, version] : latest) models.push_back(absl::StrCat(name, ":", version));
+  const std::string& metrics = metrics_->bound_address();
+  return absl::StrCat("headtrackd ready grpc=", grpc_address_, " metrics=", metrics.empty() ? "off" : metrics,
+                      " models=", models.empty() ? "none" : absl::StrJoin(models, ","));
+}
+
+void HeadtrackServer::Shutdown() {
+  {
+    absl::MutexLock lock(&mu_);
+    if (shut_down_) return;
+    shut_down_ = true;
+  }
+  if (server_ != nullptr) {
+    // Health first, so probes and balancers stop sending here; it stays NOT_SERVING from now on.
+    server_->GetHealthCheckService()->Shutdown();
+    drain_->DrainAll();
+    runner_->CancelAll();
+    const auto deadline =
+        std::chrono::system_clock::now() +
+        std::chrono::milliseconds(static_cast<int64_t>(options_.drain_timeout_s * 1000));
+    server_->Shutdown(deadline);
+  }
+  loader_->Stop();
+  runner_->Stop();
+}
+
+}  // namespace headtrack::server

@@ -1,0 +1,108 @@
+// A running headtrackd: the gRPC server (HeadTracker and Bench services, standard health), the
+// metrics endpoint, the model repository with its poller, and the training runner.
+// Thread safety: Start() and Shutdown() from one controlling thread; the accessors are thread-safe.
+// Errors: Start() returns InvalidArgument for bad options, Unavailable when an address cannot be
+// bound; WaitUntilReady() returns the embedded model's training error.
+#ifndef HEADTRACK_SERVER_SERVER_H_
+#define HEADTRACK_SERVER_SERVER_H_
+
+#include <cstdint>
+#include <memory>
+#include <string>
+
+#include <grpcpp/grpcpp.h>
+
+#include "absl/status/status.h"
+#include "absl/status/statusor.h"
+#include "absl/synchronization/mutex.h"
+#include "absl/synchronization/notification.h"
+
+namespace headtrack::server {
+
+class BackgroundLoader;
+class BenchService;
+class DrainRegistry;
+class HeadTrackerService;
+class Metrics;
+class ModelRepository;
+class TrainingRunner;
+
+struct ServerOptions {
+  // gRPC listening address; port 0 picks a free port (see grpc_address()).
+  std::string grpc_address = "0.0.0.0:50051";
+  // Prometheus endpoint address; port 0 picks one; empty disables the endpoint.
+  std::string metrics_address = "0.0.0.0:9464";
+  // Repository root (<root>/<model>/<version>/model.htm); empty keeps models in memory.
+  std::string model_repository;
+  // With no repository, train and serve the built-in "default" model at startup.
+  bool embedded_default = true;
+  // Root for TrainConfig.data_root_sequences; empty refuses them.
+  std::string data_root;
+  // How often the repository is scanned for new versions; <= 0 disables polling.
+  int poll_interval_ms = 1000;
+  // Largest message received or sent; a larger one fails with RESOURCE_EXHAUSTED.
+  int max_message_bytes = 8 << 20;
+  // How long a graceful shutdown waits for calls in flight before cancelling them.
+  double drain_timeout_s = 10;
+  // GRPC_ARG_MAX_CONNECTION_AGE_MS: connections are closed (gracefully) after this long so that
+  // clients re-resolve and spread over replicas; 0 means no limit.
+  int max_connection_age_ms = 0;
+  // Highest versions of each model kept loaded; 0 keeps all.
+  int max_versions = 3;
+  // Trainer (and embedded simulator) threads.
+  int training_threads = 1;
+  // Largest total upload of one Train call.
+  int64_t max_upload_bytes = int64_t{1} << 30;
+
+  absl::Status Validate() const;
+};
+
+class HeadtrackServer {
+ public:
+  static absl::StatusOr<std::unique_ptr<HeadtrackServer>> Start(ServerOptions options);
+  ~HeadtrackServer();  // Shutdown()
+
+  // Blocks until the initial models are in: the first repository scan, or the embedded model.
+  absl::Status WaitUntilReady();
+
+  // Actual bound addresses ("host:port"); metrics_address() is "" without an endpoint.
+  const std::string& grpc_address() const { return grpc_address_; }
+  const std::string& metrics_address() const;
+  int grpc_port() const { return grpc_port_; }
+  // "headtrackd ready grpc=HOST:PORT metrics=HOST:PORT|off models=NAME:VERSION,...|none"
+  std::string ReadyLine() const;
+
+  ModelRepository& repository() { return *repository_; }
+  Metrics& metrics() { return *metrics_; }
+  grpc::Server& grpc_server() { return *server_; }
+
+  // Graceful drain: health NOT_SERVING, new calls refused with UNAVAILABLE, open streams answer
+  // what they have read and end with UNAVAILABLE, training is cancelled; calls still open after
+  // drain_timeout_s are cancelled. Idempotent.
+  void Shutdown();
+
+ private:
+  HeadtrackServer() = default;
+  void OnModelsChanged();
+
+  ServerOptions options_;
+  std::unique_ptr<Metrics> metrics_;
+  std::unique_ptr<ModelRepository> repository_;
+  std::unique_ptr<TrainingRunner> runner_;
+  std::unique_ptr<DrainRegistry> drain_;
+  std::unique_ptr<BackgroundLoader> loader_;
+  std::unique_ptr<HeadTrackerService> service_;
+  std::unique_ptr<BenchService> bench_;
+  std::unique_ptr<grpc::Server> server_;
+  std::string grpc_address_;
+  int grpc_port_ = 0;
+
+  absl::Notification ready_;
+  absl::Mutex mu_;
+  absl::Status ready_status_ ABSL_GUARDED_BY(mu_);
+  bool shut_down_ ABSL_GUARDED_BY(mu_) = false;
+};
+
+}  // namespace headtrack::server
+
+#endif  // HEADTRACK_SERVER_SERVER_H_

@@ -1,0 +1,153 @@
+#include "server/track_reactor.h"
+
+#include <utility>
+
+#include "server/status_util.h"
+
+namespace headtrack::server {
+
+TrackReactor::TrackReactor(const ModelRepository* repository, Metrics* metrics, DrainRegistry* drain)
+    : metrics_(metrics), drain_(drain), session_(repository, metrics) {
+  if (metrics_ != nullptr) metrics_->StreamStarted();
+  registered_ = drain_->Add(this);
+  if (!registered_) {
+    {
+      absl::MutexLock lock(&mu_);
+      finished_ = true;
+    }
+    FinishWith(grpc::Status(grpc::StatusCode::UNAVAILABLE, "the server is shutting down"));
+    return;
+  }
+  {
+    absl::MutexLock lock(&mu_);
+    reading_ = true;
+  }
+  StartRead(&request_);
+}
+
+void TrackReactor::FinishWith(const grpc::Status& status) {
+  if (metrics_ != nullptr) metrics_->CountRpc(RpcMethod::kTrack, status.error_code());
+  Finish(status);
+}
+
+bool TrackReactor::ShouldFinishLocked() {
+  if (finished_) return false;
+  const bool idle = !writing_ && queue_.empty();
+  if (write_failed_ || ((reads_done_ || draining_) && idle)) {
+    finished_ = true;
+    return true;
+  }
+  return false;
+}
+
+void TrackReactor::OnReadDone(bool ok) {
+  if (!ok) {
+    bool finish;
+    {
+      absl::MutexLock lock(&mu_);
+      reading_ = false;
+      reads_done_ = true;
+      finish = ShouldFinishLocked();
+    }
+    if (finish) FinishWith(grpc::Status::OK);
+    return;
+  }
+  if (metrics_ != nullptr) metrics_->AddReceivedBytes(static_cast<int64_t>(request_.ByteSizeLong()));
+  bool have_response = false;
+  v1::TrackResponse response;
+  switch (request_.kind_case()) {
+    case v1::TrackRequest::kConfig:
+      // A rejected configuration is reported in-band on the frames that follow it.
+      session_.Configure(request_.config()).IgnoreError();
+      break;
+    case v1::TrackRequest::kFrame:
+      response = session_.Process(request_.frame());
+      have_response = true;
+      break;
+    default:
+      break;  // an empty message carries nothing to answer
+  }
+  request_.Clear();
+
+  bool start_write = false, start_read = false, finish = false;
+  grpc::Status status = grpc::Status::OK;
+  {
+    absl::MutexLock lock(&mu_);
+    reading_ = false;
+    if (have_response && !finished_) {
+      if (!writing_) {
+        write_buf_ = std::move(response);
+        writing_ = true;
+        start_write = true;
+      } else {
+        queue_.push_back(std::move(response));
+      }
+    }
+    if (!finished_ && !draining_ && !write_failed_ && queue_.size() < kMaxQueuedResponses) {
+      reading_ = true;
+      start_read = true;
+    }
+    finish = ShouldFinishLocked();
+    if (finish) {
+      status = write_failed_ ? grpc::Status(grpc::StatusCode::CANCELLED, "the client went away")
+                             : grpc::Status(grpc::StatusCode::UNAVAILABLE, "the server is shutting down");
+    }
+  }
+  if (start_write) StartWrite(&write_buf_);
+  if (start_read) StartRead(&request_);
+  if (finish) FinishWith(status);
+}
+
+void TrackReactor::OnWriteDone(bool ok) {
+  bool start_write = false, start_read = false, finish = false;
+  grpc::Status status = grpc::Status::OK;
+  {
+    absl::MutexLock lock(&mu_);
+    writing_ = false;
+    if (!ok) {
+      write_failed_ = true;
+      queue_.clear();
+    } else if (!queue_.empty() && !finished_) {
+      write_buf_ = std::move(queue_.front());
+      queue_.pop_front();
+      writing_ = true;
+      start_write = true;
+    }
+    // Backpressure: a read paused for a full queue resumes once there is room.
+    if (!finished_ && !reading_ && !reads_done_ && !draining_ && !write_failed_ &&
+        queue_.size() < kMaxQueuedResponses) {
+      reading_ = true;
+      start_read = true;
+    }
+    finish = ShouldFinishLocked();
+    if (finish) {
+      if (write_failed_) {
+        status = grpc::Status(grpc::StatusCode::CANCELLED, "the client went away");
+      } else if (draining_ && !reads_done_) {
+        status = grpc::Status(grpc::StatusCode::UNAVAILABLE, "the server is shutting down");
+      }
+    }
+  }
+  if (start_write) StartWrite(&write_buf_);
+  if (start_read) StartRead(&request_);
+  if (finish) FinishWith(status);
+}
+
+void TrackReactor::BeginDrain() {
+  bool finish;
+  {
+    absl::MutexLock lock(&mu_);
+    draining_ = true;
+    // With nothing left to write, end now; the outstanding read then completes with ok=false.
+    finish = !reads_done_ && ShouldFinishLocked();
+  }
+  if (finish) FinishWith(grpc::Status(grpc::StatusCode::UNAVAILABLE, "the server is shutting down"));
+}
+
+void TrackReactor::OnDone() {
+  if (registered_) drain_->Remove(this);
+  if (metrics_ != nullptr) metrics_->StreamEnded();
+  delete this;
+}
+
+}  // namespace headtrack::server

@@ -1,0 +1,64 @@
+// The reactor of one Track stream: reads requests, answers each frame in order, and writes the
+// responses with at most one read and one write outstanding and a small bounded outbound queue.
+// Decision: frames are tracked inline in OnReadDone. A 64x64 frame takes tens of microseconds
+// (decode, reduce, scan), less than handing it to another thread and back would cost, and with
+// one read outstanding a stream's work is naturally serialized; nothing in it blocks or sleeps.
+// Thread safety: gRPC may run OnReadDone and OnWriteDone concurrently; shared state is under mu_.
+// The reactor deletes itself in OnDone().
+// Errors: per-frame failures are answered in-band; the stream ends with UNAVAILABLE on drain.
+#ifndef HEADTRACK_SERVER_TRACK_REACTOR_H_
+#define HEADTRACK_SERVER_TRACK_REACTOR_H_
+
+#include <deque>
+
+#include <grpcpp/grpcpp.h>
+
+#include "absl/synchronization/mutex.h"
+#include "proto/headtrack.pb.h"
+#include "server/drain_registry.h"
+#include "server/metrics.h"
+#include "server/model_repository.h"
+#include "server/track_session.h"
+
+namespace headtrack::server {
+
+class TrackReactor : public grpc::ServerBidiReactor<v1::TrackRequest, v1::TrackResponse>, public Drainable {
+ public:
+  // Responses waiting for the write in flight; reading pauses while this many are queued.
+  static constexpr size_t kMaxQueuedResponses = 4;
+
+  TrackReactor(const ModelRepository* repository, Metrics* metrics, DrainRegistry* drain);
+
+  void OnReadDone(bool ok) override;
+  void OnWriteDone(bool ok) override;
+  void OnCancel() override {}
+  void OnDone() override;
+  void BeginDrain() override;
+
+ private:
+  ~TrackReactor() override = default;
+
+  // Decides, under mu_, whether the stream can finish now; the caller then calls Finish().
+  bool ShouldFinishLocked() ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
+  void FinishWith(const grpc::Status& status);
+
+  Metrics* const metrics_;
+  DrainRegistry* const drain_;
+  bool registered_ = false;
+  TrackSession session_;    // touched only by OnReadDone (one read outstanding)
+  v1::TrackRequest request_;
+
+  absl::Mutex mu_;
+  v1::TrackResponse write_buf_ ABSL_GUARDED_BY(mu_);  // the response being written
+  std::deque<v1::TrackResponse> queue_ ABSL_GUARDED_BY(mu_);
+  bool writing_ ABSL_GUARDED_BY(mu_) = false;
+  bool reading_ ABSL_GUARDED_BY(mu_) = false;
+  bool reads_done_ ABSL_GUARDED_BY(mu_) = false;
+  bool write_failed_ ABSL_GUARDED_BY(mu_) = false;
+  bool draining_ ABSL_GUARDED_BY(mu_) = false;
+  bool finished_ ABSL_GUARDED_BY(mu_) = false;
+};
+
+}  // namespace headtrack::server
+
+#endif  // HEADTRACK_SERVER_TRACK_REACTOR_H_
