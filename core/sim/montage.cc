@@ -74,17 +74,28 @@ absl::StatusOr<RgbImage> RenderMontage(const std::vector<SimulatedSequence>& seq
         Rgb col{0, 0, 0};
         if (z > 0) {
           col = DepthColour((z - lo) / (hi - lo));
-          // Gradient toward a light at the upper left; metres of depth change per metre across.
-          auto at = [&](int rr, int cc) {
-            rr = std::clamp(rr, 0, static_cast<int>(d.rows()) - 1);
-            cc = std::clamp(cc, 0, static_cast<int>(d.cols()) - 1);
-            const float v = d(rr, cc);
-            return (v > 0 && std::abs(v - z) < 0.1f) ? v : z;
+          // Gradient of the 3x3-smoothed depth, lit from the upper left; smoothing keeps sensor
+          // noise from drowning the shape.
+          auto smooth = [&](int rr, int cc) {
+            double sum = 0;
+            int n = 0;
+            for (int j = -1; j <= 1; ++j) {
+              for (int i = -1; i <= 1; ++i) {
+                const int y = std::clamp(rr + j, 0, static_cast<int>(d.rows()) - 1);
+                const int x = std::clamp(cc + i, 0, static_cast<int>(d.cols()) - 1);
+                const float v = d(y, x);
+                if (v > 0 && std::abs(v - z) < 0.1f) {
+                  sum += v;
+                  ++n;
+                }
+              }
+            }
+            return n > 0 ? sum / n : static_cast<double>(z);
           };
           const double px_m = z / tile_in.fx_px;
-          const double gx = (at(r, c + 1) - at(r, c - 1)) / (2 * px_m);
-          const double gy = (at(r + 1, c) - at(r - 1, c)) / (2 * px_m);
-          const double shade = std::clamp(0.8 + 0.35 * (-gx - gy) / std::sqrt(1 + gx * gx + gy * gy), 0.35, 1.15);
+          const double gx = (smooth(r, c + 1) - smooth(r, c - 1)) / (2 * px_m);
+          const double gy = (smooth(r + 1, c) - smooth(r - 1, c)) / (2 * px_m);
+          const double shade = std::clamp(0.85 + 0.3 * (-gx - gy) / std::sqrt(1 + gx * gx + gy * gy), 0.45, 1.15);
           col = {static_cast<uint8_t>(std::min(255.0, col.r * shade)), static_cast<uint8_t>(std::min(255.0, col.g * shade)),
                  static_cast<uint8_t>(std::min(255.0, col.b * shade))};
         }

@@ -10,6 +10,8 @@ namespace headtrack::sim {
 namespace {
 
 constexpr double kTwoPi = 6.283185307179586;
+// Below this depth spread a pixel's samples count as one surface (error < 1 micrometre).
+constexpr double kFlatSpreadM = 0.01;
 
 }  // namespace
 
@@ -43,7 +45,8 @@ SensorFrame MeasureFrame(const SampleBuffer& s, const SensorOptions& o, uint64_t
       double depth = 0, amp = 0;
       bool any = false;
       if (o.flying_pixels) {
-        double re = 0, im = 0, wsum = 0, wdepth = 0;
+        double wsum = 0, wdepth = 0, z_min = 1e30, z_max = -1e30;
+        int hits = 0;
         for (int j = 0; j < f; ++j) {
           const size_t row = static_cast<size_t>(r * f + j) * s.width;
           for (int i = 0; i < f; ++i) {
@@ -51,14 +54,33 @@ SensorFrame MeasureFrame(const SampleBuffer& s, const SensorOptions& o, uint64_t
             if (s.part[k] == static_cast<uint8_t>(Part::kNone)) continue;
             const double z = s.z_m[k];
             const double a = s.albedo[k] / (z * z);
-            re += a * std::cos(k_phase * z);
-            im += a * std::sin(k_phase * z);
             wsum += a;
             wdepth += a * z;
-            any = true;
+            z_min = std::min(z_min, z);
+            z_max = std::max(z_max, z);
+            ++hits;
           }
         }
-        if (any) {
+        any = hits > 0;
+        if (any && hits == f * f && z_max - z_min < kFlatSpreadM) {
+          // One surface: the phasor mean equals the amplitude-weighted mean depth to well under
+          // a micrometre, so skip the trigonometry.
+          amp = wsum * inv_n;
+          depth = wsum > 0 ? wdepth / wsum : z_min;
+          if (o.phase_wrap) depth = std::fmod(depth, wrap_m);
+        } else if (any) {
+          double re = 0, im = 0;
+          for (int j = 0; j < f; ++j) {
+            const size_t row = static_cast<size_t>(r * f + j) * s.width;
+            for (int i = 0; i < f; ++i) {
+              const size_t k = row + c * f + i;
+              if (s.part[k] == static_cast<uint8_t>(Part::kNone)) continue;
+              const double z = s.z_m[k];
+              const double a = s.albedo[k] / (z * z);
+              re += a * std::cos(k_phase * z);
+              im += a * std::sin(k_phase * z);
+            }
+          }
           amp = std::hypot(re, im) * inv_n;
           double phase = std::atan2(im, re);
           if (phase < 0) phase += kTwoPi;
