@@ -54,4 +54,64 @@ float PatchCorrelation(const DepthImage& image, const Patch& stored) {
   return total / n;
 }
 
+float PatchCorrelationAt(const DepthImage& image, const Patch& stored, int dx, int dy) {
+  const int cols = static_cast<int>(image.cols()), rows = static_cast<int>(image.rows());
+  const int n = stored.width * stored.height;
+  if (n <= 0) return kNoCorrelation;
+  const int x0 = stored.x0 + dx, y0 = stored.y0 + dy;
+  // The part of the shifted patch that lies inside the image.
+  const int c0 = std::max(0, -x0), c1 = std::min(stored.width, cols - x0);
+  const int r0 = std::max(0, -y0), r1 = std::min(stored.height, rows - y0);
+  float sum_i = 0.f, sum_j = 0.f;
+  for (const float v : stored.depth_m) sum_j += v;
+  for (int r = r0; r < r1; ++r) {
+    const float* pi = image.data() + static_cast<Eigen::Index>(y0 + r) * cols + x0;
+    for (int c = c0; c < c1; ++c) sum_i += pi[c];
+  }
+  if (sum_i <= 0.f || sum_j <= 0.f) return kNoCorrelation;
+  const float inv_i = n / sum_i, inv_j = n / sum_j;
+  float total = 0.f;
+  for (int r = 0; r < stored.height; ++r) {
+    const float* pj = stored.depth_m.data() + r * stored.width;
+    const bool row_in = r >= r0 && r < r1;
+    const float* pi = row_in ? image.data() + static_cast<Eigen::Index>(y0 + r) * cols + x0 : nullptr;
+    for (int c = 0; c < stored.width; ++c) {
+      const float vi = (row_in && c >= c0 && c < c1) ? pi[c] * inv_i : 0.f;
+      total += std::abs(vi - pj[c] * inv_j);
+    }
+  }
+  return total / n;
+}
+
+Alignment AlignPatch(const DepthImage& image, const Patch& stored, int radius) {
+  const int side = 2 * radius + 1;
+  float grid[33 * 33];
+  Alignment best;
+  best.correlation = PatchCorrelationAt(image, stored, 0, 0);
+  for (int dy = -radius; dy <= radius; ++dy) {
+    for (int dx = -radius; dx <= radius; ++dx) {
+      const float c = (dx == 0 && dy == 0) ? best.correlation : PatchCorrelationAt(image, stored, dx, dy);
+      grid[(dy + radius) * side + dx + radius] = c;
+      if (c < best.correlation - 1e-6f) {
+        best.dx = dx;
+        best.dy = dy;
+        best.correlation = c;
+      }
+    }
+  }
+  auto vertex = [](float lo, float mid, float hi) {
+    const float curvature = lo - 2 * mid + hi;
+    if (!(curvature > 1e-6f)) return 0.f;
+    return std::clamp(0.5f * (lo - hi) / curvature, -0.5f, 0.5f);
+  };
+  const int bx = best.dx + radius, by = best.dy + radius;
+  if (bx > 0 && bx < side - 1) {
+    best.sub_dx = vertex(grid[by * side + bx - 1], grid[by * side + bx], grid[by * side + bx + 1]);
+  }
+  if (by > 0 && by < side - 1) {
+    best.sub_dy = vertex(grid[(by - 1) * side + bx], grid[by * side + bx], grid[(by + 1) * side + bx]);
+  }
+  return best;
+}
+
 }  // namespace headtrack

@@ -29,6 +29,20 @@ Patch CutPatch(const DepthImage& image, const Window& w);
 inline constexpr float kNoCorrelation = 2.0f;
 float PatchCorrelation(const DepthImage& image, const Patch& stored);
 
+// The same with the stored patch shifted by (dx, dy) pixels over `image`; image pixels outside the
+// frame count as background.
+float PatchCorrelationAt(const DepthImage& image, const Patch& stored, int dx, int dy);
+
+// The shift within [-radius, radius]^2 with the smallest C (ties prefer the smaller shift).
+struct Alignment {
+  int dx = 0, dy = 0;
+  float correlation = kNoCorrelation;
+  // Sub-pixel refinement of the shift: a parabola through C at the best shift and its two
+  // neighbours along each axis (0 at the search border or on a flat minimum); |sub| <= 0.5.
+  float sub_dx = 0, sub_dy = 0;
+};
+Alignment AlignPatch(const DepthImage& image, const Patch& stored, int radius);
+
 }  // namespace headtrack
 
 #endif  // HEADTRACK_CORE_CORRELATION_H_

@@ -116,7 +116,7 @@ std::string Model::Serialize() const {
   p.F64(c.working_intrinsics.cy_px);
   const SegmentationOptions& s = c.segmentation;
   for (double v : {s.near_m, s.far_m, s.background_margin_m, s.connect_step_m, s.min_component_fraction,
-                   s.keep_depth_band_m}) {
+                   s.keep_depth_band_m, s.person_probability, s.fallback_probability, s.connect_step_vertical_m}) {
     p.F64(v);
   }
   p.F64(c.signature.k_depth_m);
@@ -124,6 +124,13 @@ std::string Model::Serialize() const {
   for (double v : {d.k1_mean, d.k2_stddev, d.k3_window, d.k4_rows, d.k5_cols}) p.F64(v);
   p.F64(c.default_head_dz_m);
   p.U8(c.has_orientation);
+  p.U8(c.person_classifier.has_value());
+  if (c.person_classifier) {
+    for (const auto* v : {&c.person_classifier->mean(), &c.person_classifier->scale(), &c.person_classifier->weights()}) {
+      p.U32(static_cast<uint32_t>(v->size()));
+      p.Raw(v->data(), v->size() * sizeof(float));
+    }
+  }
   p.Str(c.training_options_text);
 
   const TrainingSummary& t = summary_;
@@ -155,6 +162,7 @@ std::string Model::Serialize() const {
     p.F32(r.head_du);
     p.F32(r.head_dv);
     p.F32(r.head_dz_m);
+    p.F32(r.surface_m);
     p.U8(r.has_orientation);
     p.F64(r.orientation.yaw_deg);
     p.F64(r.orientation.pitch_deg);
@@ -222,7 +230,7 @@ absl::StatusOr<std::shared_ptr<const Model>> Model::Parse(const std::string& byt
   HT_RETURN_IF_ERROR(r.F64(&c.working_intrinsics.cy_px));
   SegmentationOptions& s = c.segmentation;
   for (double* v : {&s.near_m, &s.far_m, &s.background_margin_m, &s.connect_step_m, &s.min_component_fraction,
-                    &s.keep_depth_band_m}) {
+                    &s.keep_depth_band_m, &s.person_probability, &s.fallback_probability, &s.connect_step_vertical_m}) {
     HT_RETURN_IF_ERROR(r.F64(v));
   }
   HT_RETURN_IF_ERROR(r.F64(&c.signature.k_depth_m));
@@ -232,6 +240,20 @@ absl::StatusOr<std::shared_ptr<const Model>> Model::Parse(const std::string& byt
   uint8_t flag;
   HT_RETURN_IF_ERROR(r.U8(&flag));
   c.has_orientation = flag != 0;
+  HT_RETURN_IF_ERROR(r.U8(&flag));
+  if (flag) {
+    std::vector<float> parts[3];
+    for (auto& v : parts) {
+      uint32_t len;
+      HT_RETURN_IF_ERROR(r.U32(&len));
+      if (len > 1024) return r.Error("implausible person classifier size");
+      v.resize(len);
+      HT_RETURN_IF_ERROR(r.Raw(v.data(), len * sizeof(float)));
+    }
+    auto pc = PersonClassifier::FromParameters(std::move(parts[0]), std::move(parts[1]), std::move(parts[2]));
+    if (!pc.ok()) return r.Error(std::string(pc.status().message()));
+    c.person_classifier = std::move(*pc);
+  }
   HT_RETURN_IF_ERROR(r.Str(&c.training_options_text));
 
   TrainingSummary t;
@@ -277,6 +299,7 @@ absl::StatusOr<std::shared_ptr<const Model>> Model::Parse(const std::string& byt
     HT_RETURN_IF_ERROR(r.F32(&rep.head_du));
     HT_RETURN_IF_ERROR(r.F32(&rep.head_dv));
     HT_RETURN_IF_ERROR(r.F32(&rep.head_dz_m));
+    HT_RETURN_IF_ERROR(r.F32(&rep.surface_m));
     HT_RETURN_IF_ERROR(r.U8(&flag));
     rep.has_orientation = flag != 0;
     HT_RETURN_IF_ERROR(r.F64(&rep.orientation.yaw_deg));

@@ -8,6 +8,7 @@
 
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -32,6 +33,9 @@ struct Representative {
   // Where the head centre sits relative to the window, learned from the labels:
   // u = window centre + head_du * window width, v likewise, z = surface depth + head_dz_m.
   float head_du = 0, head_dv = 0, head_dz_m = 0;
+  // The robust surface depth inside the window (SurfaceDepth), so a candidate's window can be
+  // rescaled to the depth of the test head.
+  float surface_m = 0;
   bool has_orientation = false;
   Orientation orientation;
   // Provenance: which training sequence and frame, and which location bucket.
@@ -61,6 +65,8 @@ struct ModelConfig {
   // Default surface-to-centre depth offset, used when labels carried no 3D centre.
   double default_head_dz_m = 0.09;
   bool has_orientation = false;
+  // Chooses the person's components during segmentation; absent means "largest component".
+  std::optional<PersonClassifier> person_classifier;
   // Free-form "key=value" lines describing the training options, for people reading the file.
   std::string training_options_text;
 };

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include <Eigen/Dense>
+
 #include "absl/strings/str_cat.h"
 
 namespace headtrack {
@@ -11,11 +13,17 @@ absl::Status SegmentationOptions::Validate() const {
   if (!(near_m >= 0 && far_m > near_m)) {
     return absl::InvalidArgumentError(absl::StrCat("depth gate needs 0 <= near_m < far_m, got ", near_m, "..", far_m));
   }
-  if (!(connect_step_m > 0)) return absl::InvalidArgumentError("connect_step_m must be positive");
+  if (!(connect_step_m > 0 && connect_step_vertical_m > 0)) {
+    return absl::InvalidArgumentError("connect_step_m and connect_step_vertical_m must be positive");
+  }
   if (!(min_component_fraction >= 0 && min_component_fraction < 1)) {
     return absl::InvalidArgumentError("min_component_fraction must be in [0, 1)");
   }
   if (!(keep_depth_band_m >= 0)) return absl::InvalidArgumentError("keep_depth_band_m must be >= 0");
+  if (!(person_probability > 0 && person_probability <= 1 && fallback_probability > 0 &&
+        fallback_probability <= person_probability)) {
+    return absl::InvalidArgumentError("need 0 < fallback_probability <= person_probability <= 1");
+  }
   if (!(background_margin_m >= 0)) return absl::InvalidArgumentError("background_margin_m must be >= 0");
   return absl::OkStatus();
 }
@@ -24,9 +32,7 @@ absl::StatusOr<BackgroundModel> BackgroundModel::Learn(const std::vector<DepthIm
   if (empty_frames.empty()) return absl::InvalidArgumentError("background needs at least one empty-scene frame");
   const auto rows = empty_frames[0].rows(), cols = empty_frames[0].cols();
   for (const auto& f : empty_frames) {
-    if (f.rows() != rows || f.cols() != cols) {
-      return absl::InvalidArgumentError("background frames differ in size");
-    }
+    if (f.rows() != rows || f.cols() != cols) return absl::InvalidArgumentError("background frames differ in size");
   }
   BackgroundModel m;
   m.depth_m_.setZero(rows, cols);
@@ -44,7 +50,102 @@ absl::StatusOr<BackgroundModel> BackgroundModel::Learn(const std::vector<DepthIm
   return m;
 }
 
-SegmentationResult Segmenter::Segment(DepthImage* image, const BackgroundModel* background) {
+// ---------------------------------------------------------------------------------------------
+// PersonClassifier
+
+void PersonClassifier::Expand(const ComponentFeatures& f, float* x) const {
+  constexpr int n = ComponentFeatures::kCount;
+  x[0] = 1.f;
+  for (int i = 0; i < n; ++i) {
+    const float z = (f.v[i] - mean_[i]) * scale_[i];
+    x[1 + i] = z;
+    x[1 + n + i] = z * z;
+  }
+}
+
+float PersonClassifier::Probability(const ComponentFeatures& f) const {
+  float x[kDims];
+  Expand(f, x);
+  float s = 0.f;
+  for (int i = 0; i < kDims; ++i) s += weights_[i] * x[i];
+  s = std::clamp(s, -30.f, 30.f);
+  return 1.f / (1.f + std::exp(-s));
+}
+
+absl::StatusOr<PersonClassifier> PersonClassifier::FromParameters(std::vector<float> mean, std::vector<float> scale,
+                                                                  std::vector<float> weights) {
+  if (mean.size() != ComponentFeatures::kCount || scale.size() != ComponentFeatures::kCount ||
+      weights.size() != kDims) {
+    return absl::InvalidArgumentError("person classifier parameters have the wrong sizes");
+  }
+  for (const auto* v : {&mean, &scale, &weights}) {
+    for (float x : *v) {
+      if (!std::isfinite(x)) return absl::InvalidArgumentError("person classifier parameters are not finite");
+    }
+  }
+  PersonClassifier c;
+  c.mean_ = std::move(mean);
+  c.scale_ = std::move(scale);
+  c.weights_ = std::move(weights);
+  return c;
+}
+
+absl::StatusOr<PersonClassifier> PersonClassifier::Train(const std::vector<ComponentFeatures>& features,
+                                                         const std::vector<uint8_t>& labels) {
+  constexpr int n = ComponentFeatures::kCount;
+  if (features.size() != labels.size() || features.empty()) {
+    return absl::InvalidArgumentError("person classifier needs one label per component");
+  }
+  size_t pos = 0;
+  for (uint8_t l : labels) pos += l != 0;
+  if (pos == 0 || pos == labels.size()) {
+    return absl::InvalidArgumentError("person classifier needs both person and non-person components");
+  }
+  PersonClassifier c;
+  c.mean_.assign(n, 0.f);
+  c.scale_.assign(n, 1.f);
+  const double m = static_cast<double>(features.size());
+  for (int i = 0; i < n; ++i) {
+    double s = 0, s2 = 0;
+    for (const auto& f : features) {
+      s += f.v[i];
+      s2 += static_cast<double>(f.v[i]) * f.v[i];
+    }
+    const double mean = s / m, var = std::max(0.0, s2 / m - mean * mean);
+    c.mean_[i] = static_cast<float>(mean);
+    c.scale_[i] = static_cast<float>(var > 1e-12 ? 1.0 / std::sqrt(var) : 1.0);
+  }
+  c.weights_.assign(kDims, 0.f);
+  Eigen::MatrixXd x(features.size(), kDims);
+  Eigen::VectorXd y(features.size());
+  for (size_t r = 0; r < features.size(); ++r) {
+    float row[kDims];
+    c.Expand(features[r], row);
+    for (int k = 0; k < kDims; ++k) x(r, k) = row[k];
+    y[r] = labels[r] ? 1.0 : 0.0;
+  }
+  // Newton (IRLS) with a small ridge penalty, which also keeps separable data finite.
+  constexpr double kRidge = 1e-2;
+  Eigen::VectorXd w = Eigen::VectorXd::Zero(kDims);
+  for (int it = 0; it < 25; ++it) {
+    const Eigen::VectorXd s = (x * w).cwiseMax(-30.0).cwiseMin(30.0);
+    const Eigen::VectorXd p = (1.0 + (-s).array().exp()).inverse().matrix();
+    const Eigen::VectorXd r = p.array() * (1.0 - p.array());
+    Eigen::VectorXd grad = x.transpose() * (p - y) + kRidge * m * w;
+    Eigen::MatrixXd hess = x.transpose() * r.asDiagonal() * x;
+    hess.diagonal().array() += kRidge * m;
+    const Eigen::VectorXd step = hess.ldlt().solve(grad);
+    w -= step;
+    if (step.norm() < 1e-6) break;
+  }
+  for (int k = 0; k < kDims; ++k) c.weights_[k] = static_cast<float>(w[k]);
+  return c;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Segmenter
+
+void Segmenter::FindComponents(DepthImage* image, const BackgroundModel* background) {
   const int rows = static_cast<int>(image->rows()), cols = static_cast<int>(image->cols());
   const int n = rows * cols;
   float* d = image->data();
@@ -60,63 +161,158 @@ SegmentationResult Segmenter::Segment(DepthImage* image, const BackgroundModel* 
     if (!keep) d[i] = 0.f;
   }
 
-  // Connected components with depth continuity (4-neighbourhood).
+  // Connected components with depth continuity (4-neighbourhood), with running statistics.
   label_.assign(n, -1);
   stack_.resize(n);
-  sizes_.clear();
-  depth_sum_.clear();
+  features_.clear();
   const float step = static_cast<float>(options_.connect_step_m);
+  const float vstep = static_cast<float>(options_.connect_step_vertical_m);
+  const int min_size = std::max(1, static_cast<int>(options_.min_component_fraction * n));
+  struct Sums {
+    double x = 0, y = 0, d = 0, d2 = 0;
+  };
+  std::vector<Sums> sums;
   int num = 0;
   for (int start = 0; start < n; ++start) {
     if (d[start] == 0.f || label_[start] >= 0) continue;
-    int top = 0, size = 0;
-    float sum = 0.f;
+    int top = 0;
     stack_[top++] = start;
     label_[start] = num;
+    ComponentFeatures f;
+    f.x0 = cols;
+    f.y0 = rows;
+    Sums s;
     while (top > 0) {
       const int p = stack_[--top];
-      ++size;
-      sum += d[p];
       const int r = p / cols, c = p - r * cols;
       const float dp = d[p];
-      auto visit = [&](int q) {
-        if (label_[q] < 0 && d[q] != 0.f && std::abs(d[q] - dp) < step) {
+      ++f.area;
+      s.x += c;
+      s.y += r;
+      s.d += dp;
+      s.d2 += static_cast<double>(dp) * dp;
+      f.x0 = std::min(f.x0, c);
+      f.x1 = std::max(f.x1, c + 1);
+      f.y0 = std::min(f.y0, r);
+      f.y1 = std::max(f.y1, r + 1);
+      auto visit = [&](int q, float limit) {
+        if (label_[q] < 0 && d[q] != 0.f && std::abs(d[q] - dp) < limit) {
           label_[q] = num;
           stack_[top++] = q;
         }
       };
-      if (c > 0) visit(p - 1);
-      if (c + 1 < cols) visit(p + 1);
-      if (r > 0) visit(p - cols);
-      if (r + 1 < rows) visit(p + cols);
+      if (c > 0) visit(p - 1, step);
+      if (c + 1 < cols) visit(p + 1, step);
+      if (r > 0) visit(p - cols, vstep);
+      if (r + 1 < rows) visit(p + cols, vstep);
     }
-    sizes_.push_back(size);
-    depth_sum_.push_back(sum);
+    features_.push_back(f);
+    sums.push_back(s);
     ++num;
   }
-
-  SegmentationResult result;
-  if (num == 0) return result;
-  const int largest = static_cast<int>(std::max_element(sizes_.begin(), sizes_.end()) - sizes_.begin());
-  const float min_size = static_cast<float>(options_.min_component_fraction * n);
-  const float largest_mean = depth_sum_[largest] / sizes_[largest];
-  // Reuse stack_ as the keep table.
-  std::vector<int32_t>& keep = stack_;
+  // Drop tiny components now, so components() lists only candidates.
+  std::vector<int32_t> remap(num, -1);
+  int kept = 0;
   for (int k = 0; k < num; ++k) {
-    const bool big = sizes_[k] >= min_size;
-    const float mean = depth_sum_[k] / sizes_[k];
-    keep[k] = big && (k == largest || std::abs(mean - largest_mean) <= options_.keep_depth_band_m);
-    result.components_kept += keep[k];
+    if (features_[k].area >= min_size) {
+      remap[k] = kept;
+      features_[kept] = features_[k];
+      sums[kept] = sums[k];
+      ++kept;
+    }
   }
+  features_.resize(kept);
+  sums.resize(kept);
   for (int i = 0; i < n; ++i) {
-    if (d[i] == 0.f) continue;
-    if (keep[label_[i]]) {
+    if (label_[i] < 0) continue;
+    label_[i] = remap[label_[i]];
+    if (label_[i] < 0) d[i] = 0.f;
+  }
+  // Width of each component's top band (the top fifth of its box): narrow for a head on shoulders.
+  std::vector<int> band_lo(kept, cols), band_hi(kept, -1), band_rows(kept);
+  for (int k = 0; k < kept; ++k) band_rows[k] = std::max(1, (features_[k].y1 - features_[k].y0) / 5);
+  for (int i = 0; i < n; ++i) {
+    const int k = label_[i];
+    if (k < 0) continue;
+    const int r = i / cols, c = i - r * cols;
+    if (r < features_[k].y0 + band_rows[k]) {
+      band_lo[k] = std::min(band_lo[k], c);
+      band_hi[k] = std::max(band_hi[k], c);
+    }
+  }
+  const float inv_n = 1.f / n, inv_w = 1.f / cols, inv_h = 1.f / rows;
+  for (int k = 0; k < kept; ++k) {
+    ComponentFeatures& f = features_[k];
+    const Sums& s = sums[k];
+    const float bw = static_cast<float>(f.x1 - f.x0), bh = static_cast<float>(f.y1 - f.y0);
+    const double mean = s.d / f.area;
+    f.v[0] = f.area * inv_n;
+    f.v[1] = f.x0 * inv_w;
+    f.v[2] = f.y0 * inv_h;
+    f.v[3] = f.x1 * inv_w;
+    f.v[4] = f.y1 * inv_h;
+    f.v[5] = f.area / (bw * bh);
+    f.v[6] = static_cast<float>(mean);
+    f.v[7] = static_cast<float>(std::sqrt(std::max(0.0, s.d2 / f.area - mean * mean)));
+    f.v[8] = (band_hi[k] - band_lo[k] + 1) / bw;
+    f.v[9] = f.y1 == rows;
+    f.v[10] = f.y0 == 0;
+    f.v[11] = f.x0 == 0;
+    f.v[12] = f.x1 == cols;
+    f.v[13] = static_cast<float>(s.x / f.area) * inv_w;
+    f.v[14] = static_cast<float>(s.y / f.area) * inv_h;
+    f.v[15] = std::min(4.f, bh / bw) / 4.f;
+  }
+}
+
+SegmentationResult Segmenter::Keep(DepthImage* image, const std::vector<uint8_t>& keep) const {
+  SegmentationResult result;
+  float* d = image->data();
+  const int n = static_cast<int>(image->size());
+  for (size_t k = 0; k < keep.size(); ++k) result.components_kept += keep[k] != 0;
+  for (int i = 0; i < n; ++i) {
+    const int k = label_[i];
+    if (k < 0) continue;
+    if (keep[k]) {
       ++result.foreground_pixels;
     } else {
       d[i] = 0.f;
     }
   }
   return result;
+}
+
+SegmentationResult Segmenter::Segment(DepthImage* image, const BackgroundModel* background,
+                                      const PersonClassifier* classifier) {
+  FindComponents(image, background);
+  const int num = static_cast<int>(features_.size());
+  keep_.assign(num, 0);
+  if (num > 0) {
+    if (classifier) {
+      int best = -1;
+      float best_p = 0.f;
+      bool any = false;
+      for (int k = 0; k < num; ++k) {
+        const float p = classifier->Probability(features_[k]);
+        keep_[k] = p >= options_.person_probability;
+        any |= keep_[k] != 0;
+        if (p > best_p) {
+          best_p = p;
+          best = k;
+        }
+      }
+      if (!any && best >= 0 && best_p >= options_.fallback_probability) keep_[best] = 1;
+    } else {
+      int largest = 0;
+      for (int k = 1; k < num; ++k) {
+        if (features_[k].area > features_[largest].area) largest = k;
+      }
+      for (int k = 0; k < num; ++k) {
+        keep_[k] = k == largest || std::abs(features_[k].v[6] - features_[largest].v[6]) <= options_.keep_depth_band_m;
+      }
+    }
+  }
+  return Keep(image, keep_);
 }
 
 }  // namespace headtrack

@@ -1,10 +1,13 @@
-// Stage 0: foreground segmentation by depth (algorithm.md section 0).
+// Stage 0: foreground segmentation by depth (algorithm.md section 0): a depth gate, an optional
+// learned background, connected components with depth continuity, and the choice of which
+// components are the person.
 // Thread safety: Segmenter holds scratch buffers, so use one per thread (a Tracker owns one);
-// BackgroundModel is immutable once built.
-// Errors: InvalidArgument from Validate() for inconsistent options or a background of the wrong size.
+// BackgroundModel and PersonClassifier are immutable once built.
+// Errors: InvalidArgument from Validate()/Train()/Learn() for inconsistent options or inputs.
 #ifndef HEADTRACK_CORE_SEGMENTATION_H_
 #define HEADTRACK_CORE_SEGMENTATION_H_
 
+#include <array>
 #include <cstdint>
 #include <vector>
 
@@ -24,11 +27,19 @@ struct SegmentationOptions {
   double background_margin_m = 0.06;
   // Neighbouring pixels belong to one component when their depths differ by less than this.
   double connect_step_m = 0.08;
+  // The same for vertical neighbours. Smaller, because a desk top or a floor seen from above
+  // recedes row by row in small steps and would otherwise fuse with the person sitting behind it,
+  // while a sitting person's front is nearly vertical.
+  double connect_step_vertical_m = 0.08;
   // Components smaller than this fraction of the image are dropped as noise.
   double min_component_fraction = 0.004;
-  // Besides the largest component, keep the others whose median depth lies within this distance
-  // of the largest one's (a hand in front of the face, an arm cut off by the desk).
+  // Without a person classifier: besides the largest component, keep the others whose mean depth
+  // lies within this distance of the largest one's.
   double keep_depth_band_m = 0.45;
+  // With a person classifier: keep the components it rates at least person_probability; when
+  // none reaches it, keep the most probable one if it reaches fallback_probability.
+  double person_probability = 0.5;
+  double fallback_probability = 0.15;
 
   absl::Status Validate() const;
 };
@@ -43,6 +54,42 @@ class BackgroundModel {
   DepthImage depth_m_;
 };
 
+// Shape and depth facts about one connected component, all scaled to about [0, 1] (depths in m).
+struct ComponentFeatures {
+  static constexpr int kCount = 16;
+  std::array<float, kCount> v{};
+  int area = 0;
+  int x0 = 0, y0 = 0, x1 = 0, y1 = 0;  // bounding box, exclusive end
+};
+
+// Decides which components belong to the person: logistic regression on the component features
+// and their squares, learned from labelled frames (a component is the person's when it covers part
+// of the labelled head window). Cluttered rooms defeat "keep the largest component": a desk edge in
+// front or a bookshelf beside the person is often larger than the person.
+class PersonClassifier {
+ public:
+  static constexpr int kDims = 1 + 2 * ComponentFeatures::kCount;
+
+  // Fits on `features` with 0/1 `labels` (ridge-regularized Newton iterations). Fails when either
+  // class is missing.
+  static absl::StatusOr<PersonClassifier> Train(const std::vector<ComponentFeatures>& features,
+                                                const std::vector<uint8_t>& labels);
+  // From stored parameters (mean, scale, weights of kDims); fails on wrong sizes or non-finite values.
+  static absl::StatusOr<PersonClassifier> FromParameters(std::vector<float> mean, std::vector<float> scale,
+                                                         std::vector<float> weights);
+
+  // Probability that the component belongs to the person.
+  float Probability(const ComponentFeatures& f) const;
+
+  const std::vector<float>& mean() const { return mean_; }
+  const std::vector<float>& scale() const { return scale_; }
+  const std::vector<float>& weights() const { return weights_; }
+
+ private:
+  void Expand(const ComponentFeatures& f, float* x) const;
+  std::vector<float> mean_, scale_, weights_;
+};
+
 struct SegmentationResult {
   int foreground_pixels = 0;
   int components_kept = 0;
@@ -52,14 +99,26 @@ class Segmenter {
  public:
   explicit Segmenter(SegmentationOptions options) : options_(options) {}
 
-  // Zeroes every background pixel of `image` (metres, working resolution) in place. `background`
-  // may be null; when given it must match the image size.
-  SegmentationResult Segment(DepthImage* image, const BackgroundModel* background = nullptr);
+  // Applies the gate (and background) to `image` in place and labels its components; their
+  // features are then in components(). `background` may be null.
+  void FindComponents(DepthImage* image, const BackgroundModel* background = nullptr);
+  const std::vector<ComponentFeatures>& components() const { return features_; }
+  // Label of every pixel after FindComponents(): component index, or -1.
+  const std::vector<int32_t>& labels() const { return label_; }
+
+  // Zeroes every pixel whose component is not kept. keep.size() == components().size().
+  SegmentationResult Keep(DepthImage* image, const std::vector<uint8_t>& keep) const;
+
+  // FindComponents() then Keep(): with a classifier, the components it gives probability >= 0.5;
+  // without one, the largest component and those within keep_depth_band_m of its depth.
+  SegmentationResult Segment(DepthImage* image, const BackgroundModel* background = nullptr,
+                             const PersonClassifier* classifier = nullptr);
 
  private:
   SegmentationOptions options_;
-  std::vector<int32_t> label_, stack_, sizes_;
-  std::vector<float> depth_sum_;
+  std::vector<int32_t> label_, stack_;
+  std::vector<ComponentFeatures> features_;
+  std::vector<uint8_t> keep_;
 };
 
 }  // namespace headtrack

@@ -19,9 +19,14 @@ double Us(Clock::time_point a, Clock::time_point b) { return std::chrono::durati
 
 constexpr double kDegToRad = M_PI / 180.0;
 
+Window Shifted(const Window& w, double dx, double dy) { return Window{w.x0 + dx, w.y0 + dy, w.x1 + dx, w.y1 + dy}; }
+
 }  // namespace
 
 absl::Status TrackerOptions::Validate() const {
+  if (align_radius_px < 0 || align_radius_px > 16) {
+    return absl::InvalidArgumentError("align_radius_px must be in 0..16");
+  }
   if (max_candidates < 1 || max_candidates > 256) {
     return absl::InvalidArgumentError("max_candidates must be in 1..256");
   }
@@ -79,7 +84,8 @@ absl::StatusOr<TrackResult> Tracker::Track(const DepthImage& frame, const Intrin
 
   mapping_->Reduce(frame, &work_);
   const Clock::time_point t1 = Clock::now();
-  const SegmentationResult seg = segmenter_.Segment(&work_);
+  const SegmentationResult seg =
+      segmenter_.Segment(&work_, nullptr, cfg.person_classifier ? &*cfg.person_classifier : nullptr);
   const Clock::time_point t2 = Clock::now();
 
   TrackResult result;
@@ -132,15 +138,28 @@ absl::StatusOr<TrackResult> Tracker::Track(const DepthImage& frame, const Intrin
   struct Scored {
     int rep;
     double d, c, w;
+    int dx, dy;
+    Window window;  // the candidate's proposal in working pixels
   };
   Scored scored[256];
   int count = 0;
   double best_c = kNoCorrelation;
   for (const Match& m : match.best) {
     if (m.distance > options_.candidate_ratio * best_d + 1e-6) break;
-    const double c = PatchCorrelation(work_, reps[m.representative].patch);
-    best_c = std::min(best_c, c);
-    scored[count++] = Scored{m.representative, m.distance, c, 0.0};
+    const Alignment a = AlignPatch(work_, reps[m.representative].patch, options_.align_radius_px);
+    best_c = std::min<double>(best_c, a.correlation);
+    const Representative& rep = reps[m.representative];
+    Window proposal = Shifted(rep.signature.window, a.dx + (options_.subpixel ? a.sub_dx : 0.f),
+                              a.dy + (options_.subpixel ? a.sub_dy : 0.f));
+    if (options_.depth_scaling && rep.surface_m > 0) {
+      if (const std::optional<float> z = SurfaceDepth(work_, proposal); z && *z > 0) {
+        const double s = std::clamp(static_cast<double>(rep.surface_m) / *z, 0.6, 1.6);
+        const double cx = proposal.center_x(), cy = proposal.center_y();
+        const double hw = 0.5 * s * proposal.width(), hh = 0.5 * s * proposal.height();
+        proposal = Window{cx - hw, cy - hh, cx + hw, cy + hh};
+      }
+    }
+    scored[count++] = Scored{m.representative, m.distance, a.correlation, 0.0, a.dx, a.dy, proposal};
   }
   const Clock::time_point t4 = Clock::now();
 
@@ -168,10 +187,10 @@ absl::StatusOr<TrackResult> Tracker::Track(const DepthImage& frame, const Intrin
     const double w = scored[i].w / total;
     scored[i].w = w;
     const Representative& r = reps[scored[i].rep];
-    win.x0 += w * r.signature.window.x0;
-    win.y0 += w * r.signature.window.y0;
-    win.x1 += w * r.signature.window.x1;
-    win.y1 += w * r.signature.window.y1;
+    win.x0 += w * scored[i].window.x0;
+    win.y0 += w * scored[i].window.y0;
+    win.x1 += w * scored[i].window.x1;
+    win.y1 += w * scored[i].window.y1;
     du += w * r.head_du;
     dv += w * r.head_dv;
     dz += w * r.head_dz_m;
@@ -187,7 +206,7 @@ absl::StatusOr<TrackResult> Tracker::Track(const DepthImage& frame, const Intrin
     if (detail) {
       for (int i = 0; i < count; ++i) {
         detail->candidates.push_back(Candidate{scored[i].rep, scored[i].d, scored[i].c, scored[i].w,
-                                               mapping_->WorkToInput(reps[scored[i].rep].signature.window)});
+                                               mapping_->WorkToInput(scored[i].window)});
       }
     }
     return result;
@@ -224,7 +243,7 @@ absl::StatusOr<TrackResult> Tracker::Track(const DepthImage& frame, const Intrin
   if (detail) {
     for (int i = 0; i < count; ++i) {
       detail->candidates.push_back(Candidate{scored[i].rep, scored[i].d, scored[i].c, scored[i].w,
-                                             mapping_->WorkToInput(reps[scored[i].rep].signature.window)});
+                                             mapping_->WorkToInput(scored[i].window)});
     }
   }
   return result;

@@ -37,6 +37,14 @@ struct TrackerOptions {
   // Guards D and C away from zero in the weights.
   double weight_epsilon = 1e-3;
   InterpolationMode mode = InterpolationMode::kFull;
+  // Each candidate's patch is slid by up to this many working pixels to where it correlates best,
+  // and proposes its window at that place (0: the paper's fixed windows).
+  int align_radius_px = 3;
+  // Refine each alignment to a fraction of a pixel (parabola through the correlation minimum).
+  bool subpixel = true;
+  // Rescale each candidate's window by (its surface depth / the test surface depth in the window),
+  // so a representative seen nearer or farther proposes a window of the right size.
+  bool depth_scaling = false;
   // Fewer foreground pixels than this fraction of the working image: status no_person.
   double min_foreground_fraction = 0.02;
   // When even the best candidate's C exceeds this, the head is reported lost.

@@ -4,11 +4,14 @@
 #include <chrono>
 #include <cmath>
 #include <set>
+#include <functional>
+#include <optional>
 #include <thread>
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "absl/strings/str_join.h"
+#include "core/correlation.h"
 #include "core/head_position.h"
 #include "core/reduce.h"
 #include "core/status_macros.h"
@@ -24,7 +27,7 @@ struct Sample {
   bool visible = false;
   Signature signature;
   Patch patch;
-  float head_du = 0, head_dv = 0, head_dz_m = 0;
+  float head_du = 0, head_dv = 0, head_dz_m = 0, surface_m = 0;
   bool has_orientation = false;
   Orientation orientation;
   double bucket_depth_m = 0;
@@ -127,22 +130,77 @@ absl::StatusOr<std::shared_ptr<const Model>> TrainModel(const std::vector<const 
   const int copies = options.mirror ? 2 : 1;
   std::vector<Sample> samples(jobs.size() * copies);
   const int threads = ResolveThreads(options.threads);
-  std::atomic<int64_t> next{0}, done{0};
   std::atomic<bool> cancelled{false};
   const int min_fg = static_cast<int>(options.min_foreground_fraction * W * H);
-  auto preprocess = [&]() {
-    Segmenter segmenter(options.segmentation);
-    DepthImage work;
-    for (int64_t j = next++; j < static_cast<int64_t>(jobs.size()); j = next++) {
-      if (cancel && cancel->load()) {
-        cancelled = true;
-        return;
+  auto run_parallel = [&](const std::function<void(int64_t, Segmenter&, DepthImage&)>& body) {
+    std::atomic<int64_t> next{0};
+    auto worker = [&]() {
+      Segmenter segmenter(options.segmentation);
+      DepthImage work;
+      for (int64_t j = next++; j < static_cast<int64_t>(jobs.size()); j = next++) {
+        if (cancel && cancel->load()) {
+          cancelled = true;
+          return;
+        }
+        body(j, segmenter, work);
       }
+    };
+    std::vector<std::thread> pool;
+    for (int t = 1; t < threads; ++t) pool.emplace_back(worker);
+    worker();
+    for (auto& t : pool) t.join();
+  };
+
+  // Pass 1: which connected components are the person's? A component is when it covers part of the
+  // labelled head window.
+  std::optional<PersonClassifier> classifier;
+  if (options.learn_person_classifier) {
+    std::vector<std::vector<ComponentFeatures>> feats(jobs.size());
+    std::vector<std::vector<uint8_t>> is_person(jobs.size());
+    run_parallel([&](int64_t j, Segmenter& segmenter, DepthImage& work) {
+      const auto [si, f] = jobs[j];
+      const LabelledSequence& s = *sequences[si];
+      mappings[si].Reduce(s.frames[f], &work);
+      segmenter.FindComponents(&work);
+      const auto& comps = segmenter.components();
+      feats[j] = comps;
+      is_person[j].assign(comps.size(), 0);
+      const FrameLabel& label = s.labels[f];
+      if (!label.visible) return;
+      const Window w = mappings[si].InputToWork(label.window).ClippedTo(W, H);
+      int x0, y0, x1, y1;
+      WindowPixelBounds(w, W, H, &x0, &y0, &x1, &y1);
+      std::vector<int> inside(comps.size(), 0);
+      const auto& lab = segmenter.labels();
+      for (int r = y0; r < y1; ++r) {
+        for (int c = x0; c < x1; ++c) {
+          const int k = lab[r * W + c];
+          if (k >= 0) ++inside[k];
+        }
+      }
+      const double need = std::max(3.0, 0.2 * (x1 - x0) * (y1 - y0));
+      for (size_t k = 0; k < comps.size(); ++k) is_person[j][k] = inside[k] >= need;
+    });
+    if (cancelled) return absl::CancelledError("training cancelled");
+    std::vector<ComponentFeatures> all;
+    std::vector<uint8_t> all_labels;
+    for (size_t j = 0; j < jobs.size(); ++j) {
+      all.insert(all.end(), feats[j].begin(), feats[j].end());
+      all_labels.insert(all_labels.end(), is_person[j].begin(), is_person[j].end());
+    }
+    auto pc = PersonClassifier::Train(all, all_labels);
+    if (pc.ok()) classifier = std::move(*pc);
+    if (progress) progress(1, 1, "person classifier");
+  }
+  const PersonClassifier* pc = classifier ? &*classifier : nullptr;
+
+  std::atomic<int64_t> done{0};
+  run_parallel([&](int64_t j, Segmenter& segmenter, DepthImage& work) {
       const auto [si, f] = jobs[j];
       const LabelledSequence& s = *sequences[si];
       const FrameLabel& label = s.labels[f];
       mappings[si].Reduce(s.frames[f], &work);
-      const SegmentationResult seg = segmenter.Segment(&work);
+      const SegmentationResult seg = segmenter.Segment(&work, nullptr, pc);
       for (int copy = 0; copy < copies; ++copy) {
         Sample& out = samples[j * copies + copy];
         out.sequence = si;
@@ -158,6 +216,7 @@ absl::StatusOr<std::shared_ptr<const Model>> TrainModel(const std::vector<const 
         if (!out.visible) continue;
         out.patch = CutPatch(work, w);
         const std::optional<float> surface = SurfaceDepth(work, w);
+        out.surface_m = surface.value_or(0.f);
         out.bucket_depth_m = label.head ? label.head->z_m : surface.value_or(0.f);
         if (label.head && surface && label.head->z_m > 0) {
           // The label's centre, seen by the working camera.
@@ -185,14 +244,7 @@ absl::StatusOr<std::shared_ptr<const Model>> TrainModel(const std::vector<const 
       if (progress && (d % 256 == 0 || d == static_cast<int64_t>(jobs.size()))) {
         progress(d, static_cast<int64_t>(jobs.size()), "signatures");
       }
-    }
-  };
-  {
-    std::vector<std::thread> pool;
-    for (int t = 1; t < threads; ++t) pool.emplace_back(preprocess);
-    preprocess();
-    for (auto& t : pool) t.join();
-  }
+  });
   if (cancelled) return absl::CancelledError("training cancelled");
 
   // k-means features: the signature scaled so squared distances follow D's weights.
@@ -260,6 +312,7 @@ absl::StatusOr<std::shared_ptr<const Model>> TrainModel(const std::vector<const 
       r.head_du = s.head_du;
       r.head_dv = s.head_dv;
       r.head_dz_m = s.head_dz_m;
+      r.surface_m = s.surface_m;
       r.has_orientation = s.has_orientation;
       r.orientation = s.orientation;
       r.source_sequence = s.sequence;
@@ -280,6 +333,7 @@ absl::StatusOr<std::shared_ptr<const Model>> TrainModel(const std::vector<const 
   config.distance = options.distance;
   config.default_head_dz_m = options.default_head_dz_m;
   config.has_orientation = any_orientation;
+  config.person_classifier = classifier;
   config.training_options_text = options.ToText();
   (void)any_head;
 

@@ -31,6 +31,9 @@ struct TrainerOptions {
   // Keep clustered frames without a visible head as "no head" representatives, so the tracker can
   // recognise an empty scene instead of inventing a window.
   bool learn_no_head = true;
+  // Learn which connected components are the person's from the labels (see PersonClassifier);
+  // off means "the largest component".
+  bool learn_person_classifier = true;
   // Frames with less foreground than this fraction of the image are not learned from.
   double min_foreground_fraction = 0.02;
   // Also learn each frame mirrored left-right (labels mirrored too): doubles the poses seen.
