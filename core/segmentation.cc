@@ -228,40 +228,54 @@ void Segmenter::FindComponents(DepthImage* image, const BackgroundModel* backgro
     label_[i] = remap[label_[i]];
     if (label_[i] < 0) d[i] = 0.f;
   }
-  // Width of each component's top band (the top fifth of its box): narrow for a head on shoulders.
-  std::vector<int> band_lo(kept, cols), band_hi(kept, -1), band_rows(kept);
-  for (int k = 0; k < kept; ++k) band_rows[k] = std::max(1, (features_[k].y1 - features_[k].y0) / 5);
+  // Width of each component's top 0.12 m (a head on shoulders is narrow there) and of the band
+  // 0.25 to 0.35 m below its top (shoulders).
+  std::vector<int> top_lo(kept, cols), top_hi(kept, -1), sh_lo(kept, cols), sh_hi(kept, -1);
+  std::vector<int> top_rows(kept), sh_begin(kept), sh_end(kept);
+  std::vector<float> depth(kept);
+  for (int k = 0; k < kept; ++k) {
+    depth[k] = static_cast<float>(sums[k].d / features_[k].area);
+    const double px_per_m = fy_px_ / std::max(0.1f, depth[k]);
+    top_rows[k] = features_[k].y0 + std::max(1, static_cast<int>(std::lround(0.12 * px_per_m)));
+    sh_begin[k] = features_[k].y0 + static_cast<int>(std::lround(0.25 * px_per_m));
+    sh_end[k] = features_[k].y0 + std::max(1, static_cast<int>(std::lround(0.35 * px_per_m)));
+  }
   for (int i = 0; i < n; ++i) {
     const int k = label_[i];
     if (k < 0) continue;
     const int r = i / cols, c = i - r * cols;
-    if (r < features_[k].y0 + band_rows[k]) {
-      band_lo[k] = std::min(band_lo[k], c);
-      band_hi[k] = std::max(band_hi[k], c);
+    if (r < top_rows[k]) {
+      top_lo[k] = std::min(top_lo[k], c);
+      top_hi[k] = std::max(top_hi[k], c);
+    }
+    if (r >= sh_begin[k] && r < sh_end[k]) {
+      sh_lo[k] = std::min(sh_lo[k], c);
+      sh_hi[k] = std::max(sh_hi[k], c);
     }
   }
-  const float inv_n = 1.f / n, inv_w = 1.f / cols, inv_h = 1.f / rows;
+  const float inv_w = 1.f / cols, inv_h = 1.f / rows;
   for (int k = 0; k < kept; ++k) {
     ComponentFeatures& f = features_[k];
     const Sums& s = sums[k];
+    const float z = depth[k];
+    const float m_per_px_x = static_cast<float>(z / fx_px_), m_per_px_y = static_cast<float>(z / fy_px_);
     const float bw = static_cast<float>(f.x1 - f.x0), bh = static_cast<float>(f.y1 - f.y0);
-    const double mean = s.d / f.area;
-    f.v[0] = f.area * inv_n;
-    f.v[1] = f.x0 * inv_w;
-    f.v[2] = f.y0 * inv_h;
-    f.v[3] = f.x1 * inv_w;
-    f.v[4] = f.y1 * inv_h;
-    f.v[5] = f.area / (bw * bh);
-    f.v[6] = static_cast<float>(mean);
-    f.v[7] = static_cast<float>(std::sqrt(std::max(0.0, s.d2 / f.area - mean * mean)));
-    f.v[8] = (band_hi[k] - band_lo[k] + 1) / bw;
-    f.v[9] = f.y1 == rows;
-    f.v[10] = f.y0 == 0;
-    f.v[11] = f.x0 == 0;
-    f.v[12] = f.x1 == cols;
-    f.v[13] = static_cast<float>(s.x / f.area) * inv_w;
-    f.v[14] = static_cast<float>(s.y / f.area) * inv_h;
-    f.v[15] = std::min(4.f, bh / bw) / 4.f;
+    f.v[0] = f.area * m_per_px_x * m_per_px_y;
+    f.v[1] = bw * m_per_px_x;
+    f.v[2] = bh * m_per_px_y;
+    f.v[3] = top_hi[k] >= top_lo[k] ? (top_hi[k] - top_lo[k] + 1) * m_per_px_x : 0.f;
+    f.v[4] = sh_hi[k] >= sh_lo[k] ? (sh_hi[k] - sh_lo[k] + 1) * m_per_px_x : 0.f;
+    f.v[5] = z;
+    f.v[6] = static_cast<float>(std::sqrt(std::max(0.0, s.d2 / f.area - static_cast<double>(z) * z)));
+    f.v[7] = f.area / (bw * bh);
+    f.v[8] = f.y0 * inv_h;
+    f.v[9] = f.y1 * inv_h;
+    f.v[10] = static_cast<float>(s.x / f.area) * inv_w;
+    f.v[11] = static_cast<float>(s.y / f.area) * inv_h;
+    f.v[12] = f.y1 == rows;
+    f.v[13] = f.y0 == 0;
+    f.v[14] = f.x0 == 0;
+    f.v[15] = f.x1 == cols;
   }
 }
 
@@ -308,7 +322,7 @@ SegmentationResult Segmenter::Segment(DepthImage* image, const BackgroundModel* 
         if (features_[k].area > features_[largest].area) largest = k;
       }
       for (int k = 0; k < num; ++k) {
-        keep_[k] = k == largest || std::abs(features_[k].v[6] - features_[largest].v[6]) <= options_.keep_depth_band_m;
+        keep_[k] = k == largest || std::abs(features_[k].v[5] - features_[largest].v[5]) <= options_.keep_depth_band_m;
       }
     }
   }

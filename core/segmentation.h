@@ -39,7 +39,7 @@ struct SegmentationOptions {
   // With a person classifier: keep the components it rates at least person_probability; when
   // none reaches it, keep the most probable one if it reaches fallback_probability.
   double person_probability = 0.5;
-  double fallback_probability = 0.15;
+  double fallback_probability = 0.05;
 
   absl::Status Validate() const;
 };
@@ -54,7 +54,8 @@ class BackgroundModel {
   DepthImage depth_m_;
 };
 
-// Shape and depth facts about one connected component, all scaled to about [0, 1] (depths in m).
+// Shape and depth facts about one connected component. Sizes are metric (metres at the
+// component's mean depth), so they do not change as the person leans in or out.
 struct ComponentFeatures {
   static constexpr int kCount = 16;
   std::array<float, kCount> v{};
@@ -97,7 +98,9 @@ struct SegmentationResult {
 
 class Segmenter {
  public:
-  explicit Segmenter(SegmentationOptions options) : options_(options) {}
+  // `fx_px`, `fy_px`: the working camera's focal lengths, for metric component sizes.
+  Segmenter(SegmentationOptions options, double fx_px, double fy_px)
+      : options_(options), fx_px_(fx_px), fy_px_(fy_px) {}
 
   // Applies the gate (and background) to `image` in place and labels its components; their
   // features are then in components(). `background` may be null.
@@ -116,6 +119,7 @@ class Segmenter {
 
  private:
   SegmentationOptions options_;
+  double fx_px_, fy_px_;
   std::vector<int32_t> label_, stack_;
   std::vector<ComponentFeatures> features_;
   std::vector<uint8_t> keep_;

@@ -44,7 +44,8 @@ absl::Status TrackerOptions::Validate() const {
 Tracker::Tracker(std::shared_ptr<const Model> model, TrackerOptions options)
     : model_(std::move(model)),
       options_(options),
-      segmenter_(model_->config().segmentation),
+      segmenter_(model_->config().segmentation, model_->config().working_intrinsics.fx_px,
+                 model_->config().working_intrinsics.fy_px),
       filter_(options.smoothing_options) {}
 
 void Tracker::Reset() {

@@ -39,7 +39,7 @@ struct TrackerOptions {
   InterpolationMode mode = InterpolationMode::kFull;
   // Each candidate's patch is slid by up to this many working pixels to where it correlates best,
   // and proposes its window at that place (0: the paper's fixed windows).
-  int align_radius_px = 3;
+  int align_radius_px = 4;
   // Refine each alignment to a fraction of a pixel (parabola through the correlation minimum).
   bool subpixel = true;
   // Rescale each candidate's window by (its surface depth / the test surface depth in the window),
@@ -48,7 +48,7 @@ struct TrackerOptions {
   // Fewer foreground pixels than this fraction of the working image: status no_person.
   double min_foreground_fraction = 0.02;
   // When even the best candidate's C exceeds this, the head is reported lost.
-  double lost_correlation = 0.45;
+  double lost_correlation = 0.6;
   // A "no head" representative nearer than this factor times the best head representative's D
   // (both without the window term) reports the head lost.
   double no_head_margin = 1.0;

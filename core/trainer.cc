@@ -135,7 +135,7 @@ absl::StatusOr<std::shared_ptr<const Model>> TrainModel(const std::vector<const 
   auto run_parallel = [&](const std::function<void(int64_t, Segmenter&, DepthImage&)>& body) {
     std::atomic<int64_t> next{0};
     auto worker = [&]() {
-      Segmenter segmenter(options.segmentation);
+      Segmenter segmenter(options.segmentation, work_k.fx_px, work_k.fy_px);
       DepthImage work;
       for (int64_t j = next++; j < static_cast<int64_t>(jobs.size()); j = next++) {
         if (cancel && cancel->load()) {
