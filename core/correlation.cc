@@ -114,4 +114,46 @@ Alignment AlignPatch(const DepthImage& image, const Patch& stored, int radius) {
   return best;
 }
 
+Alignment AlignPatchCoarseToFine(const DepthImage& image, const Patch& stored, int radius) {
+  if (radius < 2) return AlignPatch(image, stored, radius);
+  const int side = 2 * radius + 1;
+  float grid[33 * 33];
+  std::fill(grid, grid + side * side, -1.f);
+  auto at = [&](int dx, int dy) {
+    float& g = grid[(dy + radius) * side + dx + radius];
+    if (g < 0.f) g = PatchCorrelationAt(image, stored, dx, dy);
+    return g;
+  };
+  Alignment best;
+  best.correlation = at(0, 0);
+  auto consider = [&](int dx, int dy) {
+    if (dx < -radius || dx > radius || dy < -radius || dy > radius) return;
+    const float c = at(dx, dy);
+    if (c < best.correlation - 1e-6f) {
+      best.dx = dx;
+      best.dy = dy;
+      best.correlation = c;
+    }
+  };
+  for (int dy = -(radius / 2) * 2; dy <= radius; dy += 2) {
+    for (int dx = -(radius / 2) * 2; dx <= radius; dx += 2) consider(dx, dy);
+  }
+  const int cx = best.dx, cy = best.dy;
+  for (int dy = -1; dy <= 1; ++dy) {
+    for (int dx = -1; dx <= 1; ++dx) consider(cx + dx, cy + dy);
+  }
+  auto vertex = [](float lo, float mid, float hi) {
+    const float curvature = lo - 2 * mid + hi;
+    if (!(curvature > 1e-6f)) return 0.f;
+    return std::clamp(0.5f * (lo - hi) / curvature, -0.5f, 0.5f);
+  };
+  if (best.dx > -radius && best.dx < radius) {
+    best.sub_dx = vertex(at(best.dx - 1, best.dy), best.correlation, at(best.dx + 1, best.dy));
+  }
+  if (best.dy > -radius && best.dy < radius) {
+    best.sub_dy = vertex(at(best.dx, best.dy - 1), best.correlation, at(best.dx, best.dy + 1));
+  }
+  return best;
+}
+
 }  // namespace headtrack

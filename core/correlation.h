@@ -43,6 +43,10 @@ struct Alignment {
 };
 Alignment AlignPatch(const DepthImage& image, const Patch& stored, int radius);
 
+// A faster search for the same: shifts on a grid of step 2 first, then the 8 neighbours of the
+// best one. About 2.5x fewer evaluations at radius 4; it can miss a minimum narrower than 2 px.
+Alignment AlignPatchCoarseToFine(const DepthImage& image, const Patch& stored, int radius);
+
 }  // namespace headtrack
 
 #endif  // HEADTRACK_CORE_CORRELATION_H_

@@ -147,7 +147,9 @@ absl::StatusOr<TrackResult> Tracker::Track(const DepthImage& frame, const Intrin
   double best_c = kNoCorrelation;
   for (const Match& m : match.best) {
     if (m.distance > options_.candidate_ratio * best_d + 1e-6) break;
-    const Alignment a = AlignPatch(work_, reps[m.representative].patch, options_.align_radius_px);
+    const Alignment a = options_.coarse_to_fine
+                            ? AlignPatchCoarseToFine(work_, reps[m.representative].patch, options_.align_radius_px)
+                            : AlignPatch(work_, reps[m.representative].patch, options_.align_radius_px);
     best_c = std::min<double>(best_c, a.correlation);
     const Representative& rep = reps[m.representative];
     Window proposal = Shifted(rep.signature.window, a.dx + (options_.subpixel ? a.sub_dx : 0.f),
