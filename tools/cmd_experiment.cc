@@ -13,8 +13,6 @@
 #include "absl/strings/str_join.h"
 #include "core/evaluation.h"
 #include "core/file_util.h"
-#include "core/picture.h"
-#include "core/reduce.h"
 #include "core/sim/simulator.h"
 #include "core/sim/presets.h"
 #include "core/track_sequence.h"
@@ -23,6 +21,7 @@
 #include "tools/command.h"
 #include "tools/flags.h"
 #include "tools/progress.h"
+#include "tools/track_montage.h"
 
 namespace headtrack::tools {
 namespace {
@@ -81,28 +80,12 @@ absl::StatusOr<std::vector<sim::SimulatedSequence>> SimulateAll(const std::vecto
 
 absl::Status WriteMontage(const std::shared_ptr<const Model>& model, const LabelledSequence& seq,
                           const std::string& path) {
-  const ModelConfig& cfg = model->config();
-  auto mapping = CameraMapping::Create(seq.info.width, seq.info.height, seq.info.intrinsics, cfg.working_width,
-                                       cfg.working_height, cfg.working_intrinsics);
-  if (!mapping.ok()) return mapping.status();
-  Tracker tracker(model, TrackerOptions{});
-  TrackDetail detail;
-  std::vector<RgbImage> tiles;
-  const int n = static_cast<int>(seq.frames.size()), shown = 18, scale = 3;
-  int next = 0;
-  for (int f = 0; f < n; ++f) {
-    auto r = tracker.Track(seq.frames[f], seq.info.intrinsics, 1.0 / 30, &detail);
-    if (!r.ok()) return r.status();
-    if (f != next * n / shown) continue;
-    ++next;
-    RgbImage tile = DepthToRgb(tracker.last_foreground(), scale);
-    if (seq.labels[f].visible) DrawWindow(&tile, mapping->InputToWork(seq.labels[f].window), scale, Rgb{60, 220, 60}, 1);
-    for (const Candidate& c : detail.candidates) DrawWindow(&tile, mapping->InputToWork(c.window), scale, Rgb{80, 200, 255}, 1);
-    if (r->status == TrackStatus::kTracking) DrawWindow(&tile, mapping->InputToWork(r->window), scale, Rgb{255, 40, 40}, 2);
-    DrawText(&tile, 2, 2, absl::StrCat(f), Rgb{255, 255, 255}, 1);
-    tiles.push_back(std::move(tile));
-  }
-  return WritePngRgb(path, Grid(tiles, 6, 3));
+  MontageOptions mo;
+  mo.frames = 18;
+  mo.scale = 3;
+  auto picture = TrackMontage(model, seq, TrackerOptions{}, mo);
+  if (!picture.ok()) return picture.status();
+  return WritePngRgb(path, *picture);
 }
 
 int RunExperiment(const std::vector<std::string>& args) {
@@ -148,10 +131,8 @@ int RunExperiment(const std::vector<std::string>& args) {
   std::vector<const LabelledSequence*> train, seen, unseen;
   for (const auto& s : *all) (is_unseen(s.seq.info.subject) ? unseen : train).push_back(&s.seq);
   for (const auto& s : *seen_sim) seen.push_back(&s.seq);
-  if (seen.empty()) {
-    // The quick preset has no held-out movies: hold out the second half of each training movie... no:
-    // keep the protocol honest and simply report seen subjects as not measured.
-  }
+  // The quick preset has no held-out movies of the training subjects: its report says "seen: not
+  // measured" rather than testing on training frames.
 
   // 2. Train.
   TrainerOptions topt;
@@ -306,7 +287,9 @@ int RunExperiment(const std::vector<std::string>& args) {
   absl::StrAppendFormat(&json, "  \"total_seconds\": %.2f\n}\n", total_s);
   if (auto s = WriteFileAtomically(out + "/metrics.json", json); !s.ok()) return Fail("experiment", s);
 
-  std::printf("\n%s\nAblations (unseen subjects unless noted):\n%s\n", table.c_str(), ablation.c_str());
+  std::printf("\n| test subjects | IoU >= 0.7 | IoU >= 0.6 | IoU >= 0.5 | paper, >= 70 %% | paper, >= 60 %% |\n%s\n"
+              "| variant | seen >= 0.7 | seen >= 0.5 | unseen >= 0.7 | unseen >= 0.5 | unseen AUC |\n%s\n",
+              table.c_str(), ablation.c_str());
   if (!seen.empty()) std::printf("seen, full method:\n%s\n", SummaryToText(seen_r["full method"].summary).c_str());
   std::printf("unseen, full method:\n%s\n", SummaryToText(full_unseen.summary).c_str());
   if (scan_r) std::printf("scanned head (unseen geometry):\n%s\n", SummaryToText(scan_r->summary).c_str());

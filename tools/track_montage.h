@@ -1,0 +1,32 @@
+// A montage of tracked frames: the segmented working image, the labelled window (green), the
+// candidates that carry weight (thin cyan) and the interpolated window (thick red), like the
+// paper's Figures 4 to 9. Shared by `headtrack render` and `headtrack experiment`.
+// Errors: the tracker's, or InvalidArgument for an empty frame selection.
+#ifndef HEADTRACK_TOOLS_TRACK_MONTAGE_H_
+#define HEADTRACK_TOOLS_TRACK_MONTAGE_H_
+
+#include <memory>
+#include <vector>
+
+#include "absl/status/statusor.h"
+#include "core/dataset.h"
+#include "core/picture.h"
+#include "core/tracker.h"
+
+namespace headtrack::tools {
+
+struct MontageOptions {
+  int frames = 24;        // evenly spaced over [first, end)
+  int first = 0;
+  int scale = 4;          // pixels per working pixel
+  int columns = 6;
+  double min_candidate_weight = 0.02;  // thinner candidates are not drawn
+};
+
+// Tracks `seq` from its first frame (so the shown frames have their real temporal context).
+absl::StatusOr<RgbImage> TrackMontage(const std::shared_ptr<const Model>& model, const LabelledSequence& seq,
+                                      const TrackerOptions& tracker_options, const MontageOptions& options);
+
+}  // namespace headtrack::tools
+
+#endif  // HEADTRACK_TOOLS_TRACK_MONTAGE_H_
