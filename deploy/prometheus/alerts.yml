@@ -4,7 +4,7 @@ groups:
   - name: headtrack.recording
     rules:
       # Frames answered per second per replica; the HPA's custom metric reads the same rate
-      # through prometheus-adapter (deploy/k8s/prometheus-adapter-values.yaml).
+      # through prometheus-adapter (deploy/k8s/prometheus-adapter/values.yaml).
       - record: instance:headtrack_frames_per_second:rate1m
         expr: sum by (instance) (rate(headtrack_frames_total[1m]))
 
