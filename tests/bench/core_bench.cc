@@ -1,0 +1,289 @@
+// Benchmarks of the core algorithm: each per-frame stage on its own, the whole Track, scaling
+// with the number of representatives (linear scan and MatchIndex), input size, training time and
+// memory. Run through scripts/bench.sh, which builds Release and takes medians of repetitions.
+// Inputs are simulated (tests/bench/bench_data.h), so runs are repeatable.
+#include <benchmark/benchmark.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <vector>
+
+#include "core/correlation.h"
+#include "core/match_index.h"
+#include "core/matcher.h"
+#include "core/model.h"
+#include "core/signature.h"
+#include "core/tracker.h"
+#include "core/trainer.h"
+#include "tests/bench/bench_data.h"
+
+namespace headtrack::bench {
+namespace {
+
+// The trained paper model has fewer representatives than the paper's 1,443; every model of a
+// given count is the trained one grown (or cut) to exactly that count by GrowModel.
+constexpr int kPaperRepresentatives = 1443;
+constexpr uint64_t kGrowSeed = 7;
+constexpr int kCandidates = 8;  // TrackerOptions::max_candidates
+
+std::shared_ptr<const Model> ModelWith(int count) {
+  static std::mutex mu;
+  static auto* cache = new std::map<int, std::shared_ptr<const Model>>();
+  std::lock_guard<std::mutex> lock(mu);
+  auto& m = (*cache)[count];
+  if (!m) m = GrowModel(*PaperModel(), count, kGrowSeed);
+  return m;
+}
+
+std::shared_ptr<const MatchIndex> IndexFor(int count) {
+  static std::mutex mu;
+  static auto* cache = new std::map<int, std::shared_ptr<const MatchIndex>>();
+  std::shared_ptr<const Model> model = ModelWith(count);
+  std::lock_guard<std::mutex> lock(mu);
+  auto& i = (*cache)[count];
+  if (!i) i = *MatchIndex::Build(model);
+  return i;
+}
+
+// Held-out frames against the paper model (segmentation does not depend on the count).
+const std::vector<HeldOutFrame>& Frames() {
+  static const auto* frames = new std::vector<HeldOutFrame>(HeldOutFrames(*ModelWith(kPaperRepresentatives), 512));
+  return *frames;
+}
+
+void RepresentativeCounts(benchmark::internal::Benchmark* b) {
+  for (int count : {500, 1443, 5000, 20000, 100000}) b->Arg(count);
+  b->ArgName("reps");
+}
+
+// Stage 1: the signature of a segmented 64x64 frame.
+void BM_Signature(benchmark::State& state) {
+  const auto& frames = Frames();
+  const SignatureOptions options = ModelWith(kPaperRepresentatives)->config().signature;
+  Signature sig;
+  size_t i = 0;
+  for (auto _ : state) {
+    const HeldOutFrame& f = frames[i++ % frames.size()];
+    ComputeSignature(f.foreground, f.signature.window, options, &sig);
+    benchmark::DoNotOptimize(sig.row_bits);
+  }
+}
+BENCHMARK(BM_Signature);
+
+// Stage 3 by linear scan (MatchLinear, what the tracker calls today), with the window term.
+void BM_LinearScan(benchmark::State& state) {
+  const auto model = ModelWith(static_cast<int>(state.range(0)));
+  const auto& frames = Frames();
+  MatchResult r;
+  size_t i = 0;
+  for (auto _ : state) {
+    const Signature& s = frames[i++ % frames.size()].signature;
+    MatchLinear(*model, s, !s.window.empty(), kCandidates, &r);
+    benchmark::DoNotOptimize(r.best.data());
+  }
+  // Seconds per representative scanned (shown in the console as e.g. "5n/s" meaning 5 ns).
+  state.counters["per_rep"] = benchmark::Counter(static_cast<double>(state.iterations()) * state.range(0),
+                                                 benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+}
+BENCHMARK(BM_LinearScan)->Apply(RepresentativeCounts)->Unit(benchmark::kMicrosecond);
+
+// Stage 3 by MatchIndex: the same results (tests/core/match_index_test.cc), with the fraction of
+// representatives it had to measure.
+void BM_MatchIndex(benchmark::State& state) {
+  const int count = static_cast<int>(state.range(0));
+  const auto index = IndexFor(count);
+  const auto& frames = Frames();
+  MatchResult r;
+  MatchIndexStats stats;
+  size_t i = 0;
+  for (auto _ : state) {
+    const Signature& s = frames[i++ % frames.size()].signature;
+    index->Match(s, !s.window.empty(), kCandidates, &r, &stats);
+    benchmark::DoNotOptimize(r.best.data());
+  }
+  state.counters["measured_fraction"] =
+      static_cast<double>(stats.centres_measured + stats.members_measured) / (static_cast<double>(state.iterations()) * count);
+}
+BENCHMARK(BM_MatchIndex)->Apply(RepresentativeCounts)->Unit(benchmark::kMicrosecond);
+
+// The same without the window term (first frame, after a loss): only D0 bounds the search.
+void BM_MatchIndexNoWindow(benchmark::State& state) {
+  const auto index = IndexFor(static_cast<int>(state.range(0)));
+  const auto& frames = Frames();
+  MatchResult r;
+  size_t i = 0;
+  for (auto _ : state) {
+    index->Match(frames[i++ % frames.size()].signature, false, kCandidates, &r);
+    benchmark::DoNotOptimize(r.best.data());
+  }
+}
+BENCHMARK(BM_MatchIndexNoWindow)->Apply(RepresentativeCounts)->Unit(benchmark::kMicrosecond);
+
+// Stage 4: aligning one candidate's patch (radius 3, the tracker's default) over the frame.
+void BM_AlignPatch(benchmark::State& state) {
+  const auto model = ModelWith(kPaperRepresentatives);
+  const auto& frames = Frames();
+  // The best candidate of each frame, as the tracker would correlate it.
+  std::vector<const Patch*> patches;
+  for (const HeldOutFrame& f : frames) {
+    MatchResult r;
+    MatchLinear(*model, f.signature, !f.signature.window.empty(), 1, &r);
+    patches.push_back(r.best.empty() ? &model->representatives()[0].patch
+                                     : &model->representatives()[r.best[0].representative].patch);
+  }
+  const int radius = TrackerOptions{}.align_radius_px;
+  size_t i = 0;
+  for (auto _ : state) {
+    const size_t k = i++ % frames.size();
+    benchmark::DoNotOptimize(AlignPatch(frames[k].foreground, *patches[k], radius));
+  }
+}
+BENCHMARK(BM_AlignPatch);
+
+// Stage 5 directly: the weights (D^K6 C^K7)^-1 of 8 candidates and the weighted window and labels
+// (algorithm.md section 5), with the tracker's default K6 = 1, K7 = 2.
+void BM_Interpolation(benchmark::State& state) {
+  const auto model = ModelWith(kPaperRepresentatives);
+  const auto& reps = model->representatives();
+  const TrackerOptions o;
+  struct Scored {
+    double d, c;
+    const Representative* rep;
+  };
+  std::vector<Scored> scored;
+  for (int i = 0; i < kCandidates; ++i) scored.push_back(Scored{2.0 + 0.3 * i, 0.1 + 0.02 * i, &reps[i * 7]});
+  for (auto _ : state) {
+    double total = 0, w[kCandidates];
+    for (int i = 0; i < kCandidates; ++i) {
+      w[i] = 1.0 / (std::pow(std::max(scored[i].d, o.weight_epsilon), o.k6) *
+                    std::pow(std::max(scored[i].c, o.weight_epsilon), o.k7));
+      total += w[i];
+    }
+    Window win;
+    double du = 0, dv = 0, dz = 0, ys = 0, yc = 0;
+    for (int i = 0; i < kCandidates; ++i) {
+      const double k = w[i] / total;
+      const Representative& r = *scored[i].rep;
+      win.x0 += k * r.signature.window.x0;
+      win.y0 += k * r.signature.window.y0;
+      win.x1 += k * r.signature.window.x1;
+      win.y1 += k * r.signature.window.y1;
+      du += k * r.head_du;
+      dv += k * r.head_dv;
+      dz += k * r.head_dz_m;
+      ys += k * std::sin(r.orientation.yaw_deg * M_PI / 180);
+      yc += k * std::cos(r.orientation.yaw_deg * M_PI / 180);
+    }
+    benchmark::DoNotOptimize(win);
+    benchmark::DoNotOptimize(du + dv + dz + ys + yc);
+    benchmark::ClobberMemory();
+  }
+}
+BENCHMARK(BM_Interpolation);
+
+// Tracks the movies frame after frame (state carries over, as in a stream) and reports the
+// tracker's own stage times as per-frame means.
+void TrackMovies(benchmark::State& state, const std::vector<LabelledSequence>& movies,
+                 std::shared_ptr<const Model> model) {
+  Tracker tracker(std::move(model));
+  TrackDetail detail;
+  StageTimes sum;
+  size_t movie = 0, frame = 0;
+  int64_t tracking = 0;
+  for (auto _ : state) {
+    if (frame == movies[movie].frames.size()) {
+      frame = 0;
+      movie = (movie + 1) % movies.size();
+      tracker.Reset();
+    }
+    const LabelledSequence& s = movies[movie];
+    auto r = tracker.Track(s.frames[frame++], s.info.intrinsics, 0, &detail);
+    tracking += r.ok() && r->status == TrackStatus::kTracking;
+    sum.reduce_us += detail.times.reduce_us;
+    sum.segment_us += detail.times.segment_us;
+    sum.match_us += detail.times.match_us;
+    sum.correlate_us += detail.times.correlate_us;
+    sum.total_us += detail.times.total_us;
+  }
+  using C = benchmark::Counter;
+  state.counters["reduce_us"] = C(sum.reduce_us, C::kAvgIterations);
+  state.counters["segment_us"] = C(sum.segment_us, C::kAvgIterations);
+  state.counters["match_us"] = C(sum.match_us, C::kAvgIterations);
+  state.counters["correlate_us"] = C(sum.correlate_us, C::kAvgIterations);
+  // Everything after correlation: interpolation, 3D position, mapping back.
+  state.counters["rest_us"] = C(sum.total_us - sum.reduce_us - sum.segment_us - sum.match_us - sum.correlate_us,
+                                C::kAvgIterations);
+  // Total minus the linear match: add BM_MatchIndex to get the tracker with the index.
+  state.counters["without_match_us"] = C(sum.total_us - sum.match_us, C::kAvgIterations);
+  state.counters["tracking_fraction"] = C(static_cast<double>(tracking), C::kAvgIterations);
+}
+
+// The whole per-frame Track of 64x64 held-out frames against models of each size.
+void BM_Track(benchmark::State& state) {
+  TrackMovies(state, HeldOutSequences(64, 64), ModelWith(static_cast<int>(state.range(0))));
+}
+BENCHMARK(BM_Track)->Apply(RepresentativeCounts)->Unit(benchmark::kMicrosecond);
+
+// End to end from larger inputs, reduced to the 64x64 working size (1,443 representatives).
+void BM_TrackInput(benchmark::State& state) {
+  const int w = static_cast<int>(state.range(0)), h = static_cast<int>(state.range(1));
+  // Rendering 640x480 is slow; a few hundred frames are enough for a per-frame time.
+  TrackMovies(state, HeldOutSequences(w, h, w > 64 ? 300 : int64_t{1} << 40), ModelWith(kPaperRepresentatives));
+}
+BENCHMARK(BM_TrackInput)->Args({64, 64})->Args({320, 240})->Args({640, 480})->ArgNames({"w", "h"})->Unit(benchmark::kMicrosecond);
+
+// Training time (wall clock) on `frames` frames with 1 or 2 worker threads.
+void BM_Train(benchmark::State& state) {
+  const int64_t frames = state.range(0);
+  const int threads = static_cast<int>(state.range(1));
+  static std::mutex mu;
+  static auto* cache = new std::map<int64_t, std::vector<LabelledSequence>>();
+  std::vector<const LabelledSequence*> use;
+  {
+    std::lock_guard<std::mutex> lock(mu);
+    if (cache->count(frames) == 0) {
+      cache->clear();  // one set at a time: 100k frames are 1.6 GB
+      (*cache)[frames] = frames <= 2287 ? SimulatedFrames(frames, 64, 64) : TiledFrames(PaperSequences(), frames);
+    }
+    for (const LabelledSequence& s : (*cache)[frames]) use.push_back(&s);
+  }
+  int64_t reps = 0;
+  for (auto _ : state) {
+    auto model = TrainModel(use, BenchTrainerOptions(threads));
+    if (!model.ok()) {
+      state.SkipWithError(std::string(model.status().message()).c_str());
+      return;
+    }
+    reps = (*model)->summary().representatives;
+  }
+  state.counters["representatives"] = static_cast<double>(reps);
+}
+BENCHMARK(BM_Train)
+    ->ArgsProduct({{2287, 20000, 100000}, {1, 2}})
+    ->ArgNames({"frames", "threads"})
+    ->Unit(benchmark::kSecond)
+    ->Iterations(1)
+    ->UseRealTime();
+
+// Memory of a model (Model::MemoryBytes) and of its index. Time is meaningless here.
+void BM_Memory(benchmark::State& state) {
+  const int count = static_cast<int>(state.range(0));
+  const auto model = ModelWith(count);
+  const auto index = IndexFor(count);
+  for (auto _ : state) benchmark::DoNotOptimize(model->MemoryBytes());
+  state.counters["model_bytes"] = static_cast<double>(model->MemoryBytes());
+  state.counters["bytes_per_rep"] = static_cast<double>(model->MemoryBytes()) / count;
+  state.counters["index_bytes"] = static_cast<double>(index->MemoryBytes());
+  state.counters["index_bytes_per_rep"] = static_cast<double>(index->MemoryBytes()) / count;
+}
+BENCHMARK(BM_Memory)->Apply(RepresentativeCounts)->Iterations(1);
+
+}  // namespace
+}  // namespace headtrack::bench
+
+BENCHMARK_MAIN();
