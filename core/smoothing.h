@@ -9,10 +9,11 @@
 namespace headtrack {
 
 struct OneEuroOptions {
-  // Cutoff frequency at rest, Hz: lower smooths more.
-  double min_cutoff_hz = 1.5;
-  // How fast the cutoff rises with speed (per unit of the value's speed).
-  double beta = 0.05;
+  // Cutoff frequency at rest, Hz: lower smooths more. At 30 fps a head window jitters by a
+  // fraction of a pixel; 8 Hz removes that without the lag that cost accuracy at 1.5 Hz.
+  double min_cutoff_hz = 8.0;
+  // How fast the cutoff rises with speed (per unit of the value's speed, e.g. px/s).
+  double beta = 0.5;
   // Cutoff for the speed estimate, Hz.
   double derivative_cutoff_hz = 1.0;
 };

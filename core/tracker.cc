@@ -224,9 +224,12 @@ absl::StatusOr<TrackResult> Tracker::Track(const DepthImage& frame, const Intrin
   const bool reacquired = !was_tracking_;
   if (options_.smoothing) {
     if (reacquired) filter_.Reset();
-    const auto s = filter_.Filter({win.x0, win.y0, win.x1, win.y1, head.x_m, head.y_m, head.z_m}, dt_s);
+    // The 3D centre is filtered in centimetres, close to the scale of working pixels, so that one
+    // set of filter constants suits both.
+    const auto s = filter_.Filter(
+        {win.x0, win.y0, win.x1, win.y1, 100 * head.x_m, 100 * head.y_m, 100 * head.z_m}, dt_s);
     win = Window{s[0], s[1], s[2], s[3]};
-    head = Point3{s[4], s[5], s[6]};
+    head = Point3{s[4] / 100, s[5] / 100, s[6] / 100};
   }
 
   previous_work_ = win;
