@@ -7,6 +7,10 @@ endif()
 
 add_subdirectory(${PROJECT_SOURCE_DIR}/deploy/probe ${CMAKE_CURRENT_BINARY_DIR}/probe)
 
+# The replica tests drive streams through the client library, as an application would.
+add_executable(deploy_client_streams client_streams.cc)
+target_link_libraries(deploy_client_streams PRIVATE headtrack::client Threads::Threads)
+
 # headtrack_deploy_test(<name> <script> [args...]): runs tests/deploy/<script> with bash.
 function(headtrack_deploy_test name script)
   add_test(NAME ${name} COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/${script} ${ARGN})

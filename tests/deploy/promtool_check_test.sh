@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # ShippedPrometheusConfigAndRulesPassPromtool: promtool accepts the shipped Prometheus config and
 # rule files, and the rules embedded in the Kubernetes PrometheusRule are the same as alerts.yml.
+# (The Grafana dashboard is checked against a real scrape by referenced_metrics_test.sh.)
 SRC="${HEADTRACK_SOURCE_DIR:?}"
 BIN="${HEADTRACK_BIN_DIR:?}"
 source "$SRC/tests/deploy/lib.sh"
@@ -17,11 +18,4 @@ diff -u "$WORK/alerts.yml" "$WORK/from-k8s.yml" ||
   fail "deploy/k8s/prometheusrule.yaml drifted from deploy/prometheus/alerts.yml (regenerate it, see deploy/README.md)"
 promtool check rules "$WORK/from-k8s.yml" || fail "promtool check rules on the PrometheusRule's groups"
 
-# Grafana must load the dashboard: valid JSON with panels.
-need_cmd node
-node -e '
-  const d = JSON.parse(require("fs").readFileSync(process.argv[1], "utf8"));
-  if (!Array.isArray(d.panels) || d.panels.length < 5) throw new Error("dashboard has too few panels");
-  console.log("dashboard \"" + d.title + "\": " + d.panels.length + " panels");
-' "$SRC/deploy/grafana/dashboards/headtrack.json" || fail "the Grafana dashboard is not valid JSON"
 echo PASS

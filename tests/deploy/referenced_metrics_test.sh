@@ -5,7 +5,7 @@
 SRC="${HEADTRACK_SOURCE_DIR:?}"
 BIN="${HEADTRACK_BIN_DIR:?}"
 source "$SRC/tests/deploy/lib.sh"
-need_cmd curl
+need_cmd curl node
 
 mkdir -p "$WORK/data-root"
 start_headtrackd srv --data-root "$WORK/data-root"
@@ -38,9 +38,10 @@ while read -r name; do
     missing=$((missing + 1))
   fi
 done <"$WORK/referenced.txt"
-# Each panel must query something.
+# The dashboard must parse as JSON (Grafana rejects it otherwise) and each panel must query something.
 node -e '
   const d = JSON.parse(require("fs").readFileSync(process.argv[1], "utf8"));
+  if (!Array.isArray(d.panels) || d.panels.length === 0) { console.log("dashboard has no panels"); process.exitCode = 1; }
   for (const p of d.panels) {
     if (p.type === "row") continue;
     const exprs = (p.targets || []).map(t => t.expr).filter(Boolean);

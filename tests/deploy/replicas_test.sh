@@ -1,13 +1,13 @@
 #!/usr/bin/env bash
 # Three headtrackd replicas on loopback sharing one model repository, as Kubernetes runs them
 # behind a headless Service. One mode per test:
-#   spread  RoundRobinSpreadsThirtyStreamsOverThreeReplicas: 30 streams over a round_robin channel
-#           to all three; each replica serves at least 20 % of the streams and of the frames.
+#   spread  RoundRobinSpreadsThirtyStreamsOverThreeReplicas: 30 streams through the client library
+#           given all three targets; each replica serves at least 20 % of the streams and frames.
 #   model   AModelTrainedThroughOneReplicaIsServedByAllThree: a Train RPC on one replica publishes
 #           a version that every replica serves within the poll interval.
 #   drain   DrainingAReplicaMovesItsStreamsAndAnswersEveryFrameOnce: SIGTERM to one replica in the
-#           middle of 30 streams; its streams re-open on the others and every frame is answered
-#           exactly once.
+#           middle of 30 client-library streams; its streams re-open on the others (the library's
+#           reconnection) and every frame is answered exactly once.
 SRC="${HEADTRACK_SOURCE_DIR:?}"
 BIN="${HEADTRACK_BIN_DIR:?}"
 MODE="${1:?usage: replicas_test.sh spread|model|drain}"
@@ -45,7 +45,7 @@ at_least_share() {
 case "$MODE" in
   spread)
     STREAMS=30 FRAMES=40
-    "$BIN/headtrack-probe" stream "$TARGETS" --streams $STREAMS --frames $FRAMES --in-flight 4 >"$WORK/stream.out" ||
+    "$BIN/deploy_client_streams" "$TARGETS" --streams $STREAMS --frames $FRAMES >"$WORK/stream.out" ||
       { cat "$WORK/stream.out"; fail "not every frame was answered exactly once"; }
     cat "$WORK/stream.out"
     streams="$(per_replica headtrack_rpcs_total 'method="Track"')"
@@ -101,7 +101,7 @@ case "$MODE" in
   drain)
     STREAMS=30 FRAMES=200
     expected=$((STREAMS * FRAMES))
-    "$BIN/headtrack-probe" stream "$TARGETS" --streams $STREAMS --frames $FRAMES --interval-ms 10 --in-flight 4 \
+    "$BIN/deploy_client_streams" "$TARGETS" --streams $STREAMS --frames $FRAMES --interval-ms 10 \
       --mark-after $((expected / 3)) >"$WORK/stream.out" 2>"$WORK/stream.err" &
     probe=$!
     STARTED_PIDS+=("$probe")
@@ -133,6 +133,8 @@ case "$MODE" in
     [ "$(field missing)" = 0 ] || fail "missing: $(field missing)"
     [ "$(field streams_reconnected)" -ge "$r2_active" ] ||
       fail "only $(field streams_reconnected) streams re-opened, r2 had $r2_active open"
+    survivors=$(( $(sed -n 's/.*r1=\([0-9]*\).*/\1/p' <<<"$after_frames") + $(sed -n 's/.*r3=\([0-9]*\).*/\1/p' <<<"$after_frames") ))
+    echo "frames answered: r1+r3=$survivors, so r2 answered $((expected - survivors)) before it stopped"
     echo "PASS: $expected frames, each answered once; $(field streams_reconnected) streams moved off r2 ($r2_active were open on it)"
     ;;
   *)

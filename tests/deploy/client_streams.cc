@@ -1,0 +1,188 @@
+// client_streams: runs many Track streams through the headtrack client library (headtrack::client)
+// against several comma-separated targets, and counts how often each frame was answered.
+//
+//   client_streams TARGETS [--streams N] [--frames N] [--interval-ms N] [--mark-after N]
+//
+// Prints "midway answered=N" once N frames are answered (--mark-after), then one summary line:
+//   streams=.. expected=.. answered_once=.. duplicates=.. missing=.. frame_errors=.. reconnects=..
+// Exit 0 only when every frame was answered exactly once without an error (a frame the library
+// could not deliver comes back as a local UNAVAILABLE error and counts under frame_errors).
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <map>
+#include <memory>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "client/client.h"
+
+namespace {
+
+constexpr int kWidthPx = 64;
+constexpr int kHeightPx = 64;
+
+// Wall at 3 m, a torso and a head at about 1.2 m that sway with the frame (as headtrack-probe).
+std::string SyntheticDepth(int64_t frame_id) {
+  std::string bytes(kWidthPx * kHeightPx * 2, '\0');
+  const double sway_px = 4.0 * std::sin(static_cast<double>(frame_id) * 0.1);
+  const double head_x = 32.0 + sway_px, head_y = 20.0, head_r = 7.0;
+  for (int y = 0; y < kHeightPx; ++y) {
+    for (int x = 0; x < kWidthPx; ++x) {
+      int mm = 3000;
+      const double dx = x - head_x, dy = y - head_y;
+      if (dx * dx + dy * dy <= head_r * head_r) {
+        mm = 1150 + static_cast<int>(dx * dx + dy * dy);
+      } else if (y >= 29 && x >= 18 + sway_px / 2 && x < 46 + sway_px / 2) {
+        mm = 1300;
+      }
+      bytes[2 * (y * kWidthPx + x)] = static_cast<char>(mm & 0xff);
+      bytes[2 * (y * kWidthPx + x) + 1] = static_cast<char>((mm >> 8) & 0xff);
+    }
+  }
+  return bytes;
+}
+
+headtrack::v1::StreamConfig Config() {
+  headtrack::v1::StreamConfig config;
+  config.set_model_name("default");
+  config.set_encoding(headtrack::v1::DEPTH_ENCODING_RAW_UINT16);
+  config.set_depth_unit_m(0.001);
+  config.set_width_px(kWidthPx);
+  config.set_height_px(kHeightPx);
+  config.mutable_intrinsics()->set_fx_px(55.4);
+  config.mutable_intrinsics()->set_fy_px(55.4);
+  config.mutable_intrinsics()->set_cx_px(kWidthPx / 2.0);
+  config.mutable_intrinsics()->set_cy_px(kHeightPx / 2.0);
+  return config;
+}
+
+struct Result {
+  int64_t answered_once = 0, duplicates = 0, missing = 0, frame_errors = 0, reconnects = 0;
+  bool failed = false;
+  std::string why;
+};
+
+std::atomic<int64_t> g_answered{0};
+
+Result RunStream(headtrack::client::Client* client, int64_t frames, int64_t interval_ms) {
+  Result result;
+  auto stream = client->OpenTrackStream(Config());
+  if (!stream.ok()) {
+    result.failed = true;
+    result.why = stream.status().ToString();
+    result.missing = frames;
+    return result;
+  }
+  std::vector<int> answers(frames, 0);
+  std::thread sender([&] {
+    for (int64_t id = 0; id < frames; ++id) {
+      headtrack::v1::Frame frame;
+      frame.set_frame_id(id);
+      frame.set_capture_time_us(id * 33333);
+      frame.set_depth(SyntheticDepth(id));
+      if (absl::Status s = (*stream)->Send(std::move(frame)); !s.ok()) {
+        result.why = "send: " + s.ToString();
+        break;
+      }
+      if (interval_ms > 0) std::this_thread::sleep_for(std::chrono::milliseconds(interval_ms));
+    }
+    if (absl::Status s = (*stream)->Close(); !s.ok() && result.why.empty()) result.why = "close: " + s.ToString();
+  });
+  while (true) {
+    absl::StatusOr<headtrack::v1::TrackResponse> response = (*stream)->Receive();
+    if (!response.ok()) break;  // OutOfRange after the last response
+    const int64_t id = response->frame_id();
+    if (id < 0 || id >= frames) {
+      ++result.duplicates;
+      continue;
+    }
+    if (++answers[id] > 1) ++result.duplicates;
+    if (response->has_error()) ++result.frame_errors;
+    g_answered.fetch_add(1);
+  }
+  sender.join();
+  result.reconnects = (*stream)->reconnects();
+  for (int n : answers) {
+    if (n == 1) ++result.answered_once;
+    if (n == 0) ++result.missing;
+  }
+  result.failed = !result.why.empty();
+  return result;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  if (argc < 2) {
+    std::fprintf(stderr, "usage: client_streams TARGETS [--streams N] [--frames N] [--interval-ms N] [--mark-after N]\n");
+    return 2;
+  }
+  std::map<std::string, int64_t> flags = {{"streams", 30}, {"frames", 40}, {"interval-ms", 0}, {"mark-after", -1}};
+  for (int i = 2; i + 1 < argc; i += 2) {
+    const std::string name = std::string(argv[i]).substr(2);
+    if (flags.count(name) == 0) {
+      std::fprintf(stderr, "client_streams: unknown flag %s\n", argv[i]);
+      return 2;
+    }
+    flags[name] = std::strtoll(argv[i + 1], nullptr, 10);
+  }
+  const int64_t streams = flags["streams"], frames = flags["frames"];
+
+  headtrack::client::ClientOptions options;
+  options.max_frames_in_flight = 4;
+  auto client = headtrack::client::Client::Create(argv[1], options);
+  if (!client.ok()) {
+    std::fprintf(stderr, "client_streams: %s\n", client.status().ToString().c_str());
+    return 1;
+  }
+
+  std::vector<Result> results(streams);
+  std::vector<std::thread> threads;
+  for (int64_t i = 0; i < streams; ++i) {
+    threads.emplace_back([&, i] { results[i] = RunStream(client->get(), frames, flags["interval-ms"]); });
+  }
+  std::atomic<bool> done{false};
+  std::thread marker([&] {
+    while (flags["mark-after"] >= 0 && !done.load()) {
+      if (g_answered.load() >= flags["mark-after"]) {
+        std::printf("midway answered=%lld\n", static_cast<long long>(g_answered.load()));
+        std::fflush(stdout);
+        return;
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(2));
+    }
+  });
+  for (std::thread& t : threads) t.join();
+  done = true;
+  marker.join();
+
+  Result total;
+  int64_t failed = 0, reconnected = 0;
+  for (const Result& r : results) {
+    total.answered_once += r.answered_once;
+    total.duplicates += r.duplicates;
+    total.missing += r.missing;
+    total.frame_errors += r.frame_errors;
+    total.reconnects += r.reconnects;
+    if (r.reconnects > 0) ++reconnected;
+    if (r.failed) {
+      ++failed;
+      std::fprintf(stderr, "stream failed: %s\n", r.why.c_str());
+    }
+  }
+  const int64_t expected = streams * frames;
+  std::printf(
+      "streams=%lld frames_per_stream=%lld expected=%lld answered_once=%lld duplicates=%lld missing=%lld "
+      "frame_errors=%lld reconnects=%lld streams_reconnected=%lld failed_streams=%lld\n",
+      static_cast<long long>(streams), static_cast<long long>(frames), static_cast<long long>(expected),
+      static_cast<long long>(total.answered_once), static_cast<long long>(total.duplicates),
+      static_cast<long long>(total.missing), static_cast<long long>(total.frame_errors),
+      static_cast<long long>(total.reconnects), static_cast<long long>(reconnected), static_cast<long long>(failed));
+  const bool exact = total.answered_once == expected && total.duplicates == 0 && total.missing == 0 &&
+                     total.frame_errors == 0 && failed == 0;
+  return exact ? 0 : 1;
+}
