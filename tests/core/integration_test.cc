@@ -1,0 +1,96 @@
+// End to end on simulated movies: train on labelled 64x64 movies, track a held-out one, score it.
+#include <memory>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "core/evaluation.h"
+#include "core/sim/simulator.h"
+#include "core/track_sequence.h"
+#include "core/trainer.h"
+
+namespace headtrack {
+namespace {
+
+constexpr uint64_t kSeed = 1;
+constexpr int kSimThreads = 2;
+
+struct Shared {
+  std::vector<sim::SimulatedSequence> movies;  // the "quick" preset at 64x64
+  sim::SimulatedSequence held_out_vga;         // the last movie again, rendered at 320x240
+  std::shared_ptr<const Model> model;          // trained on all movies but the last
+};
+
+class Integration : public testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    auto s = std::make_unique<Shared>();
+    auto specs = sim::PresetSpecs("quick", kSeed);
+    ASSERT_TRUE(specs.ok()) << specs.status();
+    ASSERT_EQ(specs->size(), 3u);
+    for (const sim::SequenceSpec& spec : *specs) {
+      auto movie = sim::Simulate(spec, kSimThreads);
+      ASSERT_TRUE(movie.ok()) << movie.status();
+      s->movies.push_back(std::move(*movie));
+    }
+    sim::SequenceSpec vga = specs->back();
+    vga.width = 320;
+    vga.height = 240;  // same hfov_deg: the same horizontal field of view
+    auto movie = sim::Simulate(vga, kSimThreads);
+    ASSERT_TRUE(movie.ok()) << movie.status();
+    s->held_out_vga = std::move(*movie);
+
+    std::vector<const LabelledSequence*> train;
+    for (size_t i = 0; i + 1 < s->movies.size(); ++i) train.push_back(&s->movies[i].seq);
+    TrainerOptions options;
+    options.threads = 2;
+    auto model = TrainModel(train, options);
+    ASSERT_TRUE(model.ok()) << model.status();
+    s->model = *model;
+    shared_ = s.release();
+  }
+  static void TearDownTestSuite() {
+    delete shared_;
+    shared_ = nullptr;
+  }
+
+  static EvalSummary TrackAndScore(const LabelledSequence& seq) {
+    auto results = TrackSequence(shared_->model, seq, TrackerOptions{});
+    EXPECT_TRUE(results.ok()) << results.status();
+    if (!results.ok()) return {};
+    auto scores = ScoreSequence(seq.name, *results, seq.labels);
+    EXPECT_TRUE(scores.ok()) << scores.status();
+    if (!scores.ok()) return {};
+    return Summarize({*scores});
+  }
+
+  static Shared* shared_;
+};
+
+Shared* Integration::shared_ = nullptr;
+
+TEST_F(Integration, TracksTheHeldOutQuickMovieAboveTheAccuracyFloor) {
+  ASSERT_NE(shared_, nullptr);
+  const LabelledSequence& test = shared_->movies.back().seq;
+  const EvalSummary e = TrackAndScore(test);
+  RecordProperty("success_50", std::to_string(e.success_50));
+  ASSERT_EQ(e.visible_frames, 57);
+  // Measured: 0.509 (29 of 57 visible frames at IoU >= 0.5; 0.211 at IoU >= 0.7).
+  EXPECT_GE(e.success_50, 0.45);
+  EXPECT_LT(e.lost_rate, 0.30);  // measured 0.175
+}
+
+TEST_F(Integration, ModelTrainedAt64x64TracksThe320x240RenderingOfTheSameScene) {
+  ASSERT_NE(shared_, nullptr);
+  const EvalSummary small = TrackAndScore(shared_->movies.back().seq);
+  const EvalSummary vga = TrackAndScore(shared_->held_out_vga.seq);
+  RecordProperty("success_50_320x240", std::to_string(vga.success_50));
+  ASSERT_EQ(vga.visible_frames, small.visible_frames);
+  // Measured: 0.632 at 320x240 (36 of 57) against 0.509 at 64x64 (29 of 57).
+  EXPECT_GE(vga.success_50, 0.55);
+  // Reducing the larger frame must not cost accuracy beyond a few frames.
+  EXPECT_GE(vga.success_50, small.success_50 - 0.05);
+}
+
+}  // namespace
+}  // namespace headtrack

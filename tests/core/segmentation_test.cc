@@ -1,0 +1,293 @@
+#include "core/segmentation.h"
+
+#include <cmath>
+#include <limits>
+
+#include <gtest/gtest.h>
+
+namespace headtrack {
+namespace {
+
+constexpr double kFocal = 10.0;
+
+// The options the expectations below use, spelled out.
+SegmentationOptions Options() {
+  SegmentationOptions o;
+  o.near_m = 0.30;
+  o.far_m = 2.20;
+  o.background_margin_m = 0.06;
+  o.connect_step_m = 0.08;
+  o.connect_step_vertical_m = 0.08;
+  o.min_component_fraction = 0.004;
+  o.keep_depth_band_m = 0.45;
+  o.person_probability = 0.5;
+  o.fallback_probability = 0.05;
+  return o;
+}
+
+void Fill(DepthImage* img, int r0, int c0, int r1, int c1, float d) {
+  for (int r = r0; r < r1; ++r) {
+    for (int c = c0; c < c1; ++c) (*img)(r, c) = d;
+  }
+}
+
+int CountNonZero(const DepthImage& img) {
+  int n = 0;
+  for (Eigen::Index i = 0; i < img.size(); ++i) n += img.data()[i] != 0.f;
+  return n;
+}
+
+// Weights for a classifier whose logit is bias + slope * (mean component depth in m).
+PersonClassifier DepthClassifier(float bias, float slope) {
+  std::vector<float> w(PersonClassifier::kDims, 0.f);
+  w[0] = bias;
+  w[1 + 5] = slope;  // feature 5 is the component's mean depth
+  auto c = PersonClassifier::FromParameters(std::vector<float>(ComponentFeatures::kCount, 0.f),
+                                            std::vector<float>(ComponentFeatures::kCount, 1.f), w);
+  EXPECT_TRUE(c.ok()) << c.status();
+  return *c;
+}
+
+TEST(Segmentation, DepthGateKeepsOnlyPixelsBetweenNearAndFar) {
+  DepthImage img(1, 6);
+  img << 0.2f, 0.3f, 1.0f, 2.2f, 2.5f, std::numeric_limits<float>::quiet_NaN();
+  Segmenter seg(Options(), kFocal, kFocal);  // gate 0.30 .. 2.20 m, inclusive
+  seg.FindComponents(&img);
+  EXPECT_EQ(img(0, 0), 0.0f);
+  EXPECT_EQ(img(0, 1), 0.3f);
+  EXPECT_EQ(img(0, 2), 1.0f);
+  EXPECT_EQ(img(0, 3), 2.2f);
+  EXPECT_EQ(img(0, 4), 0.0f);
+  EXPECT_EQ(img(0, 5), 0.0f);
+  // 0.3, 1.0 and 2.2 differ by more than the 0.08 m step: three separate components.
+  EXPECT_EQ(seg.components().size(), 3u);
+  EXPECT_EQ(seg.labels()[0], -1);
+  EXPECT_EQ(seg.labels()[4], -1);
+}
+
+TEST(Segmentation, ComponentsSplitAtAHorizontalDepthStep) {
+  DepthImage img(4, 6);
+  Fill(&img, 0, 0, 4, 3, 1.0f);
+  Fill(&img, 0, 3, 4, 6, 1.2f);  // 0.2 m step >= 0.08 m
+  Segmenter seg(Options(), kFocal, kFocal);
+  seg.FindComponents(&img);
+  ASSERT_EQ(seg.components().size(), 2u);
+  const ComponentFeatures& left = seg.components()[0];
+  EXPECT_EQ(left.area, 12);
+  EXPECT_EQ(left.x0, 0);
+  EXPECT_EQ(left.x1, 3);
+  EXPECT_EQ(left.y0, 0);
+  EXPECT_EQ(left.y1, 4);
+  EXPECT_NEAR(left.v[5], 1.0f, 1e-6);  // mean depth
+  // Metric area: 12 px * (1.0 m / 10 px)^2 = 0.12 m^2; width 3 px * 0.1 m = 0.3 m.
+  EXPECT_NEAR(left.v[0], 0.12f, 1e-6);
+  EXPECT_NEAR(left.v[1], 0.3f, 1e-6);
+  EXPECT_EQ(seg.components()[1].area, 12);
+  EXPECT_NEAR(seg.components()[1].v[5], 1.2f, 1e-6);
+  EXPECT_EQ(seg.labels()[0 * 6 + 2], 0);
+  EXPECT_EQ(seg.labels()[3 * 6 + 3], 1);
+}
+
+TEST(Segmentation, ComponentsJoinAcrossASmallDepthStep) {
+  DepthImage img(4, 6);
+  Fill(&img, 0, 0, 4, 3, 1.0f);
+  Fill(&img, 0, 3, 4, 6, 1.05f);  // 0.05 m < 0.08 m
+  Segmenter seg(Options(), kFocal, kFocal);
+  seg.FindComponents(&img);
+  ASSERT_EQ(seg.components().size(), 1u);
+  EXPECT_EQ(seg.components()[0].area, 24);
+}
+
+TEST(Segmentation, ComponentsSplitAtAVerticalDepthStep) {
+  DepthImage img(4, 4);
+  Fill(&img, 0, 0, 2, 4, 1.0f);
+  Fill(&img, 2, 0, 4, 4, 1.1f);  // 0.10 m >= the 0.08 m vertical step
+  Segmenter seg(Options(), kFocal, kFocal);
+  seg.FindComponents(&img);
+  ASSERT_EQ(seg.components().size(), 2u);
+  EXPECT_EQ(seg.components()[0].y1, 2);
+  EXPECT_EQ(seg.components()[1].y0, 2);
+}
+
+TEST(Segmentation, KeepsTheLargestComponentAndThoseWithinTheDepthBand) {
+  DepthImage img = DepthImage::Zero(10, 10);
+  Fill(&img, 0, 0, 5, 4, 1.0f);   // A: 20 px at 1.0 m, the largest
+  Fill(&img, 0, 7, 2, 10, 1.3f);  // C: 6 px at 1.3 m, within 0.45 m of A: kept
+  Fill(&img, 6, 6, 10, 10, 1.8f); // B: 16 px at 1.8 m, 0.8 m behind A: dropped
+  Segmenter seg(Options(), kFocal, kFocal);
+  const SegmentationResult r = seg.Segment(&img);
+  EXPECT_EQ(r.components_kept, 2);
+  EXPECT_EQ(r.foreground_pixels, 26);
+  EXPECT_EQ(CountNonZero(img), 26);
+  EXPECT_EQ(img(2, 2), 1.0f);
+  EXPECT_EQ(img(1, 8), 1.3f);
+  EXPECT_EQ(img(8, 8), 0.0f);
+}
+
+TEST(Segmentation, DropsComponentsSmallerThanTheMinimumFraction) {
+  SegmentationOptions options = Options();
+  options.min_component_fraction = 0.05;  // 5 of 100 pixels
+  DepthImage img = DepthImage::Zero(10, 10);
+  Fill(&img, 0, 0, 2, 2, 1.0f);  // 4 px: dropped
+  Fill(&img, 5, 5, 6, 10, 1.0f); // 5 px: kept
+  Segmenter seg(options, kFocal, kFocal);
+  seg.FindComponents(&img);
+  ASSERT_EQ(seg.components().size(), 1u);
+  EXPECT_EQ(seg.components()[0].area, 5);
+  EXPECT_EQ(img(0, 0), 0.0f);
+  EXPECT_EQ(seg.labels()[0], -1);
+  EXPECT_EQ(seg.labels()[5 * 10 + 5], 0);
+  EXPECT_EQ(CountNonZero(img), 5);
+}
+
+TEST(Segmentation, BackgroundIsThePerPixelMedianOfValidDepths) {
+  std::vector<DepthImage> frames(4, DepthImage::Constant(1, 2, 2.0f));
+  frames[0](0, 0) = 2.1f;
+  frames[1](0, 0) = 1.9f;
+  frames[2](0, 0) = 0.0f;  // invalid: the median of {2.1, 1.9, 2.0} is 2.0
+  frames[3](0, 0) = 2.0f;
+  frames[0](0, 1) = 0.0f;
+  frames[1](0, 1) = 0.0f;
+  frames[2](0, 1) = 0.0f;
+  frames[3](0, 1) = 0.0f;  // never valid: no background there
+  auto bg = BackgroundModel::Learn(frames);
+  ASSERT_TRUE(bg.ok()) << bg.status();
+  EXPECT_EQ(bg->depth_m()(0, 0), 2.0f);
+  EXPECT_EQ(bg->depth_m()(0, 1), 0.0f);
+}
+
+TEST(Segmentation, BackgroundLearningRejectsNoFramesAndMixedSizes) {
+  EXPECT_EQ(BackgroundModel::Learn({}).status().code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_EQ(BackgroundModel::Learn({DepthImage::Constant(2, 2, 1.f), DepthImage::Constant(2, 3, 1.f)}).status().code(),
+            absl::StatusCode::kInvalidArgument);
+}
+
+TEST(Segmentation, BackgroundModelRemovesStaticPixels) {
+  auto bg = BackgroundModel::Learn({DepthImage::Constant(1, 5, 2.0f), DepthImage::Constant(1, 5, 2.0f),
+                                    DepthImage::Constant(1, 5, 2.0f)});
+  ASSERT_TRUE(bg.ok());
+  // Margin 0.06 m: foreground only if nearer than 1.94 m. Neighbours differ by >= 0.08 m so each
+  // pixel is its own component.
+  DepthImage img(1, 5);
+  img << 2.0f, 1.96f, 1.5f, 1.0f, 2.0f;
+  Segmenter seg(Options(), kFocal, kFocal);
+  seg.FindComponents(&img, &*bg);
+  EXPECT_EQ(img(0, 0), 0.0f);
+  EXPECT_EQ(img(0, 1), 0.0f);
+  EXPECT_EQ(img(0, 2), 1.5f);
+  EXPECT_EQ(img(0, 3), 1.0f);
+  EXPECT_EQ(img(0, 4), 0.0f);
+  EXPECT_EQ(seg.components().size(), 2u);
+}
+
+TEST(PersonClassifier, ProbabilityIsTheLogisticOfTheWeightedFeatures) {
+  // Logit 2 + (-1) * 1.0 = 1 for a component at 1 m: 1 / (1 + e^-1) = 0.731059.
+  const PersonClassifier c = DepthClassifier(2.f, -1.f);
+  ComponentFeatures f;
+  f.v[5] = 1.0f;
+  EXPECT_NEAR(c.Probability(f), 0.731059f, 1e-5);
+  f.v[5] = 2.0f;
+  EXPECT_NEAR(c.Probability(f), 0.5f, 1e-6);
+}
+
+TEST(PersonClassifier, FromParametersRejectsWrongSizesAndNonFiniteValues) {
+  const std::vector<float> m(ComponentFeatures::kCount, 0.f), s(ComponentFeatures::kCount, 1.f);
+  EXPECT_FALSE(PersonClassifier::FromParameters(m, s, std::vector<float>(3, 0.f)).ok());
+  std::vector<float> w(PersonClassifier::kDims, 0.f);
+  w[4] = std::numeric_limits<float>::infinity();
+  EXPECT_FALSE(PersonClassifier::FromParameters(m, s, w).ok());
+}
+
+TEST(PersonClassifier, TrainedOnSeparableToyFeaturesClassifiesThem) {
+  std::vector<ComponentFeatures> features;
+  std::vector<uint8_t> labels;
+  for (int i = 0; i < 20; ++i) {
+    ComponentFeatures f;
+    const bool person = i % 2 == 0;
+    // Person components: about 0.15 m^2 at 1 m; clutter: about 0.6 m^2 at 2 m.
+    f.v[0] = (person ? 0.15f : 0.6f) + 0.01f * (i % 5);
+    f.v[5] = (person ? 1.0f : 2.0f) + 0.02f * (i % 3);
+    f.v[7] = 0.5f + 0.01f * i;  // uninformative
+    features.push_back(f);
+    labels.push_back(person);
+  }
+  auto c = PersonClassifier::Train(features, labels);
+  ASSERT_TRUE(c.ok()) << c.status();
+  for (size_t i = 0; i < features.size(); ++i) {
+    const float p = c->Probability(features[i]);
+    if (labels[i]) {
+      EXPECT_GT(p, 0.9f) << "sample " << i;
+    } else {
+      EXPECT_LT(p, 0.1f) << "sample " << i;
+    }
+  }
+  // Unseen samples of each class.
+  ComponentFeatures person, clutter;
+  person.v[0] = 0.16f;
+  person.v[5] = 1.01f;
+  person.v[7] = 0.55f;
+  clutter.v[0] = 0.62f;
+  clutter.v[5] = 2.01f;
+  clutter.v[7] = 0.55f;
+  EXPECT_GT(c->Probability(person), 0.9f);
+  EXPECT_LT(c->Probability(clutter), 0.1f);
+}
+
+TEST(PersonClassifier, TrainingNeedsBothClassesAndOneLabelPerComponent) {
+  std::vector<ComponentFeatures> f(4);
+  EXPECT_EQ(PersonClassifier::Train(f, {1, 1, 1, 1}).status().code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_EQ(PersonClassifier::Train(f, {0, 0, 0, 0}).status().code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_EQ(PersonClassifier::Train(f, {0, 1}).status().code(), absl::StatusCode::kInvalidArgument);
+}
+
+// A large component at 1.8 m (clutter) and a small one at 1.0 m (the person).
+DepthImage ClutterAndPerson() {
+  DepthImage img = DepthImage::Zero(10, 10);
+  Fill(&img, 0, 0, 10, 4, 1.8f);  // 40 px
+  Fill(&img, 2, 6, 6, 9, 1.0f);   // 12 px
+  return img;
+}
+
+TEST(Segmentation, ClassifierOverridesTheLargestComponentRule) {
+  DepthImage without = ClutterAndPerson();
+  Segmenter seg(Options(), kFocal, kFocal);
+  SegmentationResult r = seg.Segment(&without);
+  EXPECT_EQ(r.foreground_pixels, 40);  // the largest: the clutter
+  EXPECT_EQ(without(3, 7), 0.0f);
+
+  // Logit 15 - 10 d: p(1.0 m) = 0.993, p(1.8 m) = 0.047.
+  const PersonClassifier c = DepthClassifier(15.f, -10.f);
+  DepthImage with = ClutterAndPerson();
+  r = seg.Segment(&with, nullptr, &c);
+  EXPECT_EQ(r.foreground_pixels, 12);
+  EXPECT_EQ(r.components_kept, 1);
+  EXPECT_EQ(with(3, 7), 1.0f);
+  EXPECT_EQ(with(5, 1), 0.0f);
+}
+
+TEST(Segmentation, ClassifierFallsBackToTheMostProbableComponent) {
+  Segmenter seg(Options(), kFocal, kFocal);
+  // Logit 9 - 10 d: p(1.0 m) = 0.269 < 0.5 but >= 0.05, p(1.8 m) = 0.0001: keep the person alone.
+  const PersonClassifier weak = DepthClassifier(9.f, -10.f);
+  DepthImage img = ClutterAndPerson();
+  SegmentationResult r = seg.Segment(&img, nullptr, &weak);
+  EXPECT_EQ(r.foreground_pixels, 12);
+  // Logit 5 - 10 d: p(1.0 m) = 0.0067 < 0.05: nothing is kept.
+  const PersonClassifier none = DepthClassifier(5.f, -10.f);
+  img = ClutterAndPerson();
+  r = seg.Segment(&img, nullptr, &none);
+  EXPECT_EQ(r.foreground_pixels, 0);
+  EXPECT_EQ(r.components_kept, 0);
+  EXPECT_EQ(CountNonZero(img), 0);
+}
+
+TEST(Segmentation, OptionsRejectAnInvertedGate) {
+  SegmentationOptions o = Options();
+  o.near_m = 2.0;
+  o.far_m = 1.0;
+  EXPECT_EQ(o.Validate().code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_TRUE(Options().Validate().ok());
+}
+
+}  // namespace
+}  // namespace headtrack

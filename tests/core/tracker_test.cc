@@ -1,0 +1,393 @@
+#include "core/tracker.h"
+
+#include <cmath>
+
+#include <gtest/gtest.h>
+
+#include "core/distance.h"
+#include "core/head_position.h"
+#include "core/signature.h"
+
+namespace headtrack {
+namespace {
+
+// A hand-built 16x16 model. The working camera is also the test camera, so no resampling happens
+// and every number below can be followed by hand.
+const Intrinsics kK{16.0, 16.0, 8.0, 8.0};
+constexpr int kSize = 16;
+
+// The test frame: an 8x8 block at 1.0 m (rows and columns 4..11). Its signature has mean 100 cm
+// and spread 0.
+DepthImage BlockFrame() {
+  DepthImage f = DepthImage::Zero(kSize, kSize);
+  f.block(4, 4, 8, 8).setConstant(1.0f);
+  return f;
+}
+
+Signature FrameSignature() {
+  Signature s;
+  ComputeSignature(BlockFrame(), Window{}, SignatureOptions{}, &s);
+  return s;
+}
+
+// An 8x8 patch over the block whose top half is 1.0 m and bottom half `bottom_m`. Against the
+// uniform test block, N_i = 1 and N_j = 2 v / (1 + bottom), so C = (bottom - 1) / (bottom + 1).
+Patch HalfPatch(int x0, int y0, float bottom_m) {
+  Patch p;
+  p.x0 = x0;
+  p.y0 = y0;
+  p.width = 8;
+  p.height = 8;
+  p.depth_m.assign(64, 1.0f);
+  for (int i = 32; i < 64; ++i) p.depth_m[i] = bottom_m;
+  return p;
+}
+
+// A head representative with the frame's profile bits, so that D = K1 |m - 100 cm| = 0.5 |dm|.
+Representative Rep(float mean_cm, const Window& w, const Patch& patch, float du = 0, float yaw = 0) {
+  const Signature s = FrameSignature();
+  Representative r;
+  r.signature.mean_cm = mean_cm;
+  r.signature.stddev_cm = 0;
+  r.signature.window = w;
+  r.signature.row_bits = s.row_bits;
+  r.signature.col_bits = s.col_bits;
+  r.patch = patch;
+  r.head_du = du;
+  r.head_dz_m = 0.1f;
+  r.surface_m = 1.0f;
+  r.has_orientation = true;
+  r.orientation.yaw_deg = yaw;
+  return r;
+}
+
+std::shared_ptr<const Model> MakeModel(std::vector<Representative> reps) {
+  ModelConfig c;
+  c.working_width = kSize;
+  c.working_height = kSize;
+  c.working_intrinsics = kK;
+  c.has_orientation = true;
+  c.distance.k1_mean = 0.5;
+  c.distance.k2_stddev = 0.1;
+  c.distance.k3_window = 1.0;
+  c.distance.k4_rows = 1.0;
+  c.distance.k5_cols = 1.0;
+  c.segmentation = SegmentationOptions{};
+  c.segmentation.near_m = 0.3;
+  c.segmentation.far_m = 2.2;
+  c.segmentation.min_component_fraction = 0.004;
+  c.signature.k_depth_m = 3.0;
+  auto m = Model::Create(c, TrainingSummary{}, std::move(reps));
+  EXPECT_TRUE(m.ok()) << m.status();
+  return *m;
+}
+
+// Three candidates with D = 1.0, 1.5, 2.0 and C = 1/11, 1/5, 1/3.
+std::shared_ptr<const Model> ThreeCandidateModel() {
+  return MakeModel({Rep(102.f, Window{3, 3, 11, 11}, HalfPatch(4, 4, 1.2f), 0.0f, 10.f),
+                    Rep(97.f, Window{4, 4, 12, 12}, HalfPatch(4, 4, 1.5f), 0.1f, 20.f),
+                    Rep(104.f, Window{5, 4, 13, 13}, HalfPatch(4, 4, 2.0f), -0.1f, 40.f)});
+}
+
+// Every option the expectations below depend on, spelled out.
+TrackerOptions HandOptions(InterpolationMode mode = InterpolationMode::kFull) {
+  TrackerOptions o;
+  o.max_candidates = 8;
+  o.candidate_ratio = 2.5;  // keep all three candidates (2.0 <= 2.5 * 1.0)
+  o.k6 = 1.0;
+  o.k7 = 2.0;
+  o.weight_epsilon = 1e-3;
+  o.mode = mode;
+  o.align_radius_px = 0;  // fixed windows: the paper's method, hand-computable
+  o.subpixel = true;
+  o.depth_scaling = false;
+  o.min_foreground_fraction = 0.02;
+  o.lost_correlation = 0.6;
+  o.no_head_margin = 1.0;
+  o.use_previous_window = true;
+  o.smoothing = false;
+  return o;
+}
+
+TEST(Tracker, ReportsTheHandComputedDistancesAndCorrelations) {
+  Tracker tracker(ThreeCandidateModel(), HandOptions(InterpolationMode::kFull));
+  TrackDetail detail;
+  auto r = tracker.Track(BlockFrame(), kK, 0, &detail);
+  ASSERT_TRUE(r.ok()) << r.status();
+  EXPECT_EQ(detail.foreground_pixels, 64);
+  EXPECT_FALSE(detail.no_head_vote);
+  ASSERT_EQ(detail.candidates.size(), 3u);
+  const double d[3] = {1.0, 1.5, 2.0};
+  const double c[3] = {1.0 / 11, 1.0 / 5, 1.0 / 3};
+  const int rep[3] = {0, 1, 2};
+  for (int i = 0; i < 3; ++i) {
+    EXPECT_EQ(detail.candidates[i].representative, rep[i]);
+    EXPECT_NEAR(detail.candidates[i].distance, d[i], 1e-5) << i;
+    EXPECT_NEAR(detail.candidates[i].correlation, c[i], 1e-6) << i;
+  }
+}
+
+TEST(Tracker, InterpolatesWindowsWithInverseDistanceTimesSquaredCorrelationWeights) {
+  Tracker tracker(ThreeCandidateModel(), HandOptions(InterpolationMode::kFull));
+  TrackDetail detail;
+  auto r = tracker.Track(BlockFrame(), kK, 0, &detail);
+  ASSERT_TRUE(r.ok()) << r.status();
+  ASSERT_EQ(r->status, TrackStatus::kTracking);
+  ASSERT_EQ(detail.candidates.size(), 3u);
+
+  // The weights (D^K6 C^K7)^-1 from the reported D and C, normalized.
+  double w[3], total = 0;
+  for (int i = 0; i < 3; ++i) {
+    const Candidate& k = detail.candidates[i];
+    w[i] = 1.0 / (std::pow(k.distance, 1.0) * std::pow(k.correlation, 2.0));
+    total += w[i];
+  }
+  Window expected;
+  for (int i = 0; i < 3; ++i) {
+    w[i] /= total;
+    EXPECT_NEAR(detail.candidates[i].weight, w[i], 1e-9) << i;
+    const Window& cw = detail.candidates[i].window;
+    expected.x0 += w[i] * cw.x0;
+    expected.y0 += w[i] * cw.y0;
+    expected.x1 += w[i] * cw.x1;
+    expected.y1 += w[i] * cw.y1;
+  }
+  EXPECT_NEAR(r->window.x0, expected.x0, 1e-9);
+  EXPECT_NEAR(r->window.y0, expected.y0, 1e-9);
+  EXPECT_NEAR(r->window.x1, expected.x1, 1e-9);
+  EXPECT_NEAR(r->window.y1, expected.y1, 1e-9);
+
+  // By hand: weights 121, 50/3 and 9/2, i.e. 726, 100 and 27 out of 853.
+  EXPECT_NEAR(w[0], 726.0 / 853, 1e-6);
+  EXPECT_NEAR(w[1], 100.0 / 853, 1e-6);
+  EXPECT_NEAR(w[2], 27.0 / 853, 1e-6);
+  EXPECT_NEAR(r->window.x0, 2713.0 / 853, 1e-5);  // (3*726 + 4*100 + 5*27) / 853
+  EXPECT_NEAR(r->window.y0, 2686.0 / 853, 1e-5);  // (3*726 + 4*100 + 4*27) / 853
+  EXPECT_NEAR(r->window.x1, 9537.0 / 853, 1e-5);  // (11*726 + 12*100 + 13*27) / 853
+  EXPECT_NEAR(r->window.y1, 9537.0 / 853, 1e-5);
+  // Confidence 1 - 0.5 * best C / lost_correlation = 1 - 0.5 * (1/11) / 0.6 = 61/66.
+  EXPECT_NEAR(r->confidence, 61.0 / 66, 1e-6);
+}
+
+TEST(Tracker, InterpolatesTheHeadCentreAndOrientationWithTheSameWeights) {
+  Tracker tracker(ThreeCandidateModel(), HandOptions(InterpolationMode::kFull));
+  TrackDetail detail;
+  auto r = tracker.Track(BlockFrame(), kK, 0, &detail);
+  ASSERT_TRUE(r.ok());
+  ASSERT_TRUE(r->head.has_value());
+  const double w0 = 726.0 / 853, w1 = 100.0 / 853, w2 = 27.0 / 853;
+  // u = window centre + (sum w du) * width; z = surface depth 1.0 m + head_dz 0.1 m.
+  const double du = w0 * 0.0 + w1 * 0.1 + w2 * -0.1;
+  const double u = r->window.center_x() + du * r->window.width();
+  const double v = r->window.center_y();
+  const Point3 expected = BackProject(u, v, 1.1, kK);
+  EXPECT_NEAR(r->head->x_m, expected.x_m, 1e-6);
+  EXPECT_NEAR(r->head->y_m, expected.y_m, 1e-6);
+  EXPECT_NEAR(r->head->z_m, 1.1, 1e-6);
+  ASSERT_TRUE(r->orientation.has_value());
+  const double k = M_PI / 180;
+  const double yaw = std::atan2(w0 * std::sin(10 * k) + w1 * std::sin(20 * k) + w2 * std::sin(40 * k),
+                                w0 * std::cos(10 * k) + w1 * std::cos(20 * k) + w2 * std::cos(40 * k)) / k;
+  EXPECT_NEAR(r->orientation->yaw_deg, yaw, 1e-6);
+}
+
+TEST(Tracker, NearestOnlyModeReturnsTheNearestRepresentativesWindow) {
+  Tracker tracker(ThreeCandidateModel(), HandOptions(InterpolationMode::kNearestOnly));
+  TrackDetail detail;
+  auto r = tracker.Track(BlockFrame(), kK, 0, &detail);
+  ASSERT_TRUE(r.ok());
+  ASSERT_EQ(r->status, TrackStatus::kTracking);
+  ASSERT_EQ(detail.candidates.size(), 1u);
+  EXPECT_EQ(detail.candidates[0].representative, 0);
+  EXPECT_DOUBLE_EQ(detail.candidates[0].weight, 1.0);
+  EXPECT_DOUBLE_EQ(r->window.x0, 3);
+  EXPECT_DOUBLE_EQ(r->window.y0, 3);
+  EXPECT_DOUBLE_EQ(r->window.x1, 11);
+  EXPECT_DOUBLE_EQ(r->window.y1, 11);
+}
+
+TEST(Tracker, WithoutCorrelationModeWeightsByInverseDistanceOnly) {
+  Tracker tracker(ThreeCandidateModel(), HandOptions(InterpolationMode::kWithoutCorrelation));
+  TrackDetail detail;
+  auto r = tracker.Track(BlockFrame(), kK, 0, &detail);
+  ASSERT_TRUE(r.ok());
+  ASSERT_EQ(r->status, TrackStatus::kTracking);
+  ASSERT_EQ(detail.candidates.size(), 3u);
+  // Weights 1/1, 1/1.5, 1/2 = 6/13, 4/13, 3/13.
+  EXPECT_NEAR(detail.candidates[0].weight, 6.0 / 13, 1e-6);
+  EXPECT_NEAR(detail.candidates[1].weight, 4.0 / 13, 1e-6);
+  EXPECT_NEAR(detail.candidates[2].weight, 3.0 / 13, 1e-6);
+  EXPECT_NEAR(r->window.x0, 49.0 / 13, 1e-5);   // (3*6 + 4*4 + 5*3) / 13
+  EXPECT_NEAR(r->window.y0, 46.0 / 13, 1e-5);   // (3*6 + 4*4 + 4*3) / 13
+  EXPECT_NEAR(r->window.x1, 153.0 / 13, 1e-5);  // (11*6 + 12*4 + 13*3) / 13
+  EXPECT_NEAR(r->window.y1, 153.0 / 13, 1e-5);
+}
+
+TEST(Tracker, DropsCandidatesWorseThanTheRatioOfTheBest) {
+  TrackerOptions o = HandOptions(InterpolationMode::kFull);
+  o.candidate_ratio = 1.5;  // D = 2.0 > 1.5 * 1.0 is dropped; D = 1.5 is kept
+  Tracker tracker(ThreeCandidateModel(), o);
+  TrackDetail detail;
+  ASSERT_TRUE(tracker.Track(BlockFrame(), kK, 0, &detail).ok());
+  ASSERT_EQ(detail.candidates.size(), 2u);
+  EXPECT_EQ(detail.candidates[1].representative, 1);
+  // 121 and 50/3 out of 413/3.
+  EXPECT_NEAR(detail.candidates[0].weight, 363.0 / 413, 1e-6);
+}
+
+TEST(Tracker, UsesThePreviousWindowInTheDistanceAfterTheFirstFrame) {
+  const auto model = ThreeCandidateModel();
+  Tracker tracker(model, HandOptions(InterpolationMode::kFull));
+  auto first = tracker.Track(BlockFrame(), kK);
+  ASSERT_TRUE(first.ok());
+  ASSERT_EQ(first->status, TrackStatus::kTracking);
+  TrackDetail detail;
+  auto second = tracker.Track(BlockFrame(), kK, 0, &detail);
+  ASSERT_TRUE(second.ok());
+  // D now adds K3 ||w_prev - w_j|| (the working camera is the input camera here).
+  const double dm[3] = {1.0, 1.5, 2.0};
+  std::vector<double> expected;
+  for (int j = 0; j < 3; ++j) {
+    expected.push_back(dm[j] + model->config().distance.k3_window *
+                                   WindowDistance(first->window, model->representatives()[j].signature.window));
+  }
+  ASSERT_FALSE(detail.candidates.empty());
+  for (const Candidate& k : detail.candidates) {
+    EXPECT_NEAR(k.distance, expected[k.representative], 1e-4) << "representative " << k.representative;
+  }
+  // After Reset() the window term is gone again.
+  tracker.Reset();
+  ASSERT_TRUE(tracker.Track(BlockFrame(), kK, 0, &detail).ok());
+  ASSERT_EQ(detail.candidates.size(), 3u);
+  EXPECT_NEAR(detail.candidates[0].distance, 1.0, 1e-5);
+}
+
+TEST(Tracker, AnEmptyFrameGivesNoPersonWithZeroConfidence) {
+  Tracker tracker(ThreeCandidateModel(), HandOptions());
+  TrackDetail detail;
+  auto r = tracker.Track(DepthImage::Zero(kSize, kSize), kK, 0, &detail);
+  ASSERT_TRUE(r.ok()) << r.status();
+  EXPECT_EQ(r->status, TrackStatus::kNoPerson);
+  EXPECT_EQ(r->confidence, 0.0);
+  EXPECT_EQ(detail.foreground_pixels, 0);
+  EXPECT_TRUE(detail.candidates.empty());
+}
+
+TEST(Tracker, TooLittleForegroundGivesNoPerson) {
+  // 5 pixels < 2 % of 256 = 5.12.
+  DepthImage f = DepthImage::Zero(kSize, kSize);
+  f.block(6, 6, 1, 5).setConstant(1.0f);
+  Tracker tracker(ThreeCandidateModel(), HandOptions());
+  auto r = tracker.Track(f, kK);
+  ASSERT_TRUE(r.ok());
+  EXPECT_EQ(r->status, TrackStatus::kNoPerson);
+  EXPECT_EQ(r->confidence, 0.0);
+  // 6 pixels are enough.
+  f(6, 11) = 1.0f;
+  auto r2 = tracker.Track(f, kK);
+  ASSERT_TRUE(r2.ok());
+  EXPECT_NE(r2->status, TrackStatus::kNoPerson);
+}
+
+TEST(Tracker, ReportsLostWhenTheCandidatesCorrelateBadly) {
+  // A uniform 8x8 patch over rows and columns 0..7, where only the block's 4x4 corner lies: test
+  // N_i = 4 on 16 pixels and 0 on 48, stored N_j = 1, so C = (16 * 3 + 48 * 1) / 64 = 1.5 > 0.6.
+  Patch p;
+  p.width = 8;
+  p.height = 8;
+  p.depth_m.assign(64, 1.0f);
+  const auto model = MakeModel({Rep(100.f, Window{0, 0, 8, 8}, p)});
+  Tracker tracker(model, HandOptions(InterpolationMode::kFull));
+  TrackDetail detail;
+  auto r = tracker.Track(BlockFrame(), kK, 0, &detail);
+  ASSERT_TRUE(r.ok());
+  EXPECT_EQ(r->status, TrackStatus::kLost);
+  // Confidence 0.5 * lost_correlation / C = 0.5 * 0.6 / 1.5 = 0.2.
+  EXPECT_NEAR(r->confidence, 0.2, 1e-6);
+  ASSERT_EQ(detail.candidates.size(), 1u);
+  EXPECT_NEAR(detail.candidates[0].correlation, 1.5, 1e-6);
+}
+
+TEST(Tracker, ANearerNoHeadRepresentativeReportsLost) {
+  Representative no_head = Rep(100.5f, Window{}, HalfPatch(4, 4, 1.0f));
+  no_head.negative = true;  // D = 0.25 < the best head's 1.0
+  const auto model = MakeModel({Rep(102.f, Window{3, 3, 11, 11}, HalfPatch(4, 4, 1.2f)), no_head});
+  Tracker tracker(model, HandOptions(InterpolationMode::kFull));
+  TrackDetail detail;
+  auto r = tracker.Track(BlockFrame(), kK, 0, &detail);
+  ASSERT_TRUE(r.ok());
+  EXPECT_EQ(r->status, TrackStatus::kLost);
+  EXPECT_EQ(r->confidence, 0.0);
+  EXPECT_TRUE(detail.no_head_vote);
+  // A no-head representative farther than the best head one does not vote.
+  Representative far_no_head = no_head;
+  far_no_head.signature.mean_cm = 110.f;  // D = 5
+  Tracker tracker2(MakeModel({Rep(102.f, Window{3, 3, 11, 11}, HalfPatch(4, 4, 1.2f)), far_no_head}),
+                   HandOptions(InterpolationMode::kFull));
+  auto r2 = tracker2.Track(BlockFrame(), kK, 0, &detail);
+  ASSERT_TRUE(r2.ok());
+  EXPECT_EQ(r2->status, TrackStatus::kTracking);
+  EXPECT_FALSE(detail.no_head_vote);
+}
+
+TEST(Tracker, TracksAHigherResolutionFrameInInputPixels) {
+  // The same scene seen by a 32x32 camera with the same field of view: every working pixel
+  // covers 2x2 input pixels, so the reduced frame equals BlockFrame() and the window doubles.
+  DepthImage big = DepthImage::Zero(32, 32);
+  big.block(8, 8, 16, 16).setConstant(1.0f);
+  const Intrinsics big_k{32.0, 32.0, 16.0, 16.0};
+  Tracker small_tracker(ThreeCandidateModel(), HandOptions(InterpolationMode::kFull));
+  Tracker big_tracker(ThreeCandidateModel(), HandOptions(InterpolationMode::kFull));
+  auto a = small_tracker.Track(BlockFrame(), kK);
+  auto b = big_tracker.Track(big, big_k);
+  ASSERT_TRUE(a.ok());
+  ASSERT_TRUE(b.ok()) << b.status();
+  ASSERT_EQ(b->status, TrackStatus::kTracking);
+  EXPECT_NEAR(b->window.x0, 2 * a->window.x0, 1e-6);
+  EXPECT_NEAR(b->window.y0, 2 * a->window.y0, 1e-6);
+  EXPECT_NEAR(b->window.x1, 2 * a->window.x1, 1e-6);
+  EXPECT_NEAR(b->window.y1, 2 * a->window.y1, 1e-6);
+  // The 3D centre does not depend on the camera's resolution.
+  EXPECT_NEAR(b->head->x_m, a->head->x_m, 1e-6);
+  EXPECT_NEAR(b->head->z_m, a->head->z_m, 1e-6);
+}
+
+TEST(Tracker, SmoothingPassesTheFirstFrameThroughAndHoldsAConstantTrack) {
+  TrackerOptions raw = HandOptions(InterpolationMode::kFull);
+  raw.use_previous_window = false;  // identical frames then give identical raw windows
+  TrackerOptions smooth = raw;
+  smooth.smoothing = true;
+  Tracker a(ThreeCandidateModel(), raw), b(ThreeCandidateModel(), smooth);
+  for (int i = 0; i < 3; ++i) {
+    auto ra = a.Track(BlockFrame(), kK);
+    auto rb = b.Track(BlockFrame(), kK);
+    ASSERT_TRUE(ra.ok());
+    ASSERT_TRUE(rb.ok());
+    EXPECT_NEAR(rb->window.x0, ra->window.x0, 1e-9) << "frame " << i;
+    EXPECT_NEAR(rb->window.y1, ra->window.y1, 1e-9) << "frame " << i;
+    EXPECT_NEAR(rb->head->z_m, ra->head->z_m, 1e-9) << "frame " << i;
+  }
+}
+
+TEST(Tracker, RejectsAnEmptyFrameAndBadIntrinsics) {
+  Tracker tracker(ThreeCandidateModel(), HandOptions());
+  EXPECT_EQ(tracker.Track(DepthImage(), kK).status().code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_EQ(tracker.Track(BlockFrame(), Intrinsics{0, 16, 8, 8}).status().code(),
+            absl::StatusCode::kInvalidArgument);
+}
+
+TEST(TrackerOptions, ValidateRejectsOutOfRangeValues) {
+  EXPECT_TRUE(TrackerOptions{}.Validate().ok());
+  TrackerOptions o;
+  o.align_radius_px = 17;
+  EXPECT_FALSE(o.Validate().ok());
+  o = TrackerOptions{};
+  o.candidate_ratio = 0.5;
+  EXPECT_FALSE(o.Validate().ok());
+  o = TrackerOptions{};
+  o.max_candidates = 0;
+  EXPECT_FALSE(o.Validate().ok());
+}
+
+}  // namespace
+}  // namespace headtrack
