@@ -35,6 +35,27 @@ struct Sample {
 
 void MirrorImage(DepthImage* img) { *img = img->rowwise().reverse().eval(); }
 
+// How one training copy of a frame is made from the working image.
+struct Transform {
+  bool mirror = false;
+  int dx = 0, dy = 0;  // shift in working pixels, applied after mirroring
+};
+
+DepthImage Apply(const DepthImage& src, const Transform& t) {
+  DepthImage img = t.mirror ? DepthImage(src.rowwise().reverse()) : src;
+  if (t.dx == 0 && t.dy == 0) return img;
+  DepthImage out = DepthImage::Zero(img.rows(), img.cols());
+  for (int r = 0; r < img.rows(); ++r) {
+    const int sr = r - t.dy;
+    if (sr < 0 || sr >= img.rows()) continue;
+    for (int c = 0; c < img.cols(); ++c) {
+      const int sc = c - t.dx;
+      if (sc >= 0 && sc < img.cols()) out(r, c) = img(sr, sc);
+    }
+  }
+  return out;
+}
+
 Window MirrorWindow(const Window& w, int cols) { return Window{cols - w.x1, w.y0, cols - w.x0, w.y1}; }
 
 int ResolveThreads(int t) { return t > 0 ? t : std::max(1u, std::thread::hardware_concurrency()); }
@@ -127,7 +148,17 @@ absl::StatusOr<std::shared_ptr<const Model>> TrainModel(const std::vector<const 
     if (!s.info.subject.empty()) subjects.insert(s.info.subject);
   }
 
-  const int copies = options.mirror ? 2 : 1;
+  std::vector<Transform> transforms = {Transform{}};
+  if (options.mirror) transforms.push_back(Transform{true, 0, 0});
+  if (options.shift_augment_px > 0) {
+    const int d = options.shift_augment_px;
+    for (bool m : options.mirror ? std::vector<bool>{false, true} : std::vector<bool>{false}) {
+      for (auto [dx, dy] : {std::pair{-d, 0}, std::pair{d, 0}, std::pair{0, -d}, std::pair{0, d}}) {
+        transforms.push_back(Transform{m, dx, dy});
+      }
+    }
+  }
+  const int copies = static_cast<int>(transforms.size());
   std::vector<Sample> samples(jobs.size() * copies);
   const int threads = ResolveThreads(options.threads);
   std::atomic<bool> cancelled{false};
@@ -201,32 +232,37 @@ absl::StatusOr<std::shared_ptr<const Model>> TrainModel(const std::vector<const 
       const FrameLabel& label = s.labels[f];
       mappings[si].Reduce(s.frames[f], &work);
       const SegmentationResult seg = segmenter.Segment(&work, nullptr, pc);
+      const Window base = mappings[si].InputToWork(label.window).ClippedTo(W, H);
+      // Shifted copies only of heads wholly inside the picture: a clipped label cannot be moved.
+      const bool interior = base.x0 > 0.5 && base.y0 > 0.5 && base.x1 < W - 0.5 && base.y1 < H - 0.5;
       for (int copy = 0; copy < copies; ++copy) {
+        const Transform& t = transforms[copy];
         Sample& out = samples[j * copies + copy];
         out.sequence = si;
         out.frame = f;
-        out.mirrored = copy == 1;
-        if (copy == 1) MirrorImage(&work);
+        out.mirrored = t.mirror;
+        out.usable = false;
+        if ((t.dx != 0 || t.dy != 0) && !(label.visible && interior)) continue;
+        const DepthImage img = Apply(work, t);
         out.usable = seg.foreground_pixels >= min_fg;
-        Window w = mappings[si].InputToWork(label.window).ClippedTo(W, H);
-        if (copy == 1) w = MirrorWindow(w, W);
+        Window w = t.mirror ? MirrorWindow(base, W) : base;
+        w = Window{w.x0 + t.dx, w.y0 + t.dy, w.x1 + t.dx, w.y1 + t.dy}.ClippedTo(W, H);
         out.visible = label.visible && !w.empty();
         if (!out.visible) w = Window{};
-        ComputeSignature(work, w, options.signature, &out.signature);
+        ComputeSignature(img, w, options.signature, &out.signature);
         if (!out.visible) continue;
-        out.patch = CutPatch(work, w);
-        const std::optional<float> surface = SurfaceDepth(work, w);
+        out.patch = CutPatch(img, w);
+        const std::optional<float> surface = SurfaceDepth(img, w);
         out.surface_m = surface.value_or(0.f);
         out.bucket_depth_m = label.head ? label.head->z_m : surface.value_or(0.f);
         if (label.head && surface && label.head->z_m > 0) {
-          // The label's centre, seen by the working camera.
+          // The label's centre, seen by the working camera, moved like the image.
           double u, v;
           Project(*label.head, s.info.intrinsics, &u, &v);
-          Window p = mappings[si].InputToWork(Window{u, v, u, v});
-          double uw = p.x0;
-          if (copy == 1) uw = W - uw;
+          const Window p = mappings[si].InputToWork(Window{u, v, u, v});
+          const double uw = (t.mirror ? W - p.x0 : p.x0) + t.dx, vw = p.y0 + t.dy;
           out.head_du = static_cast<float>((uw - w.center_x()) / std::max(1.0, w.width()));
-          out.head_dv = static_cast<float>((p.y0 - w.center_y()) / std::max(1.0, w.height()));
+          out.head_dv = static_cast<float>((vw - w.center_y()) / std::max(1.0, w.height()));
           out.head_dz_m = static_cast<float>(label.head->z_m - *surface);
         } else {
           out.head_dz_m = static_cast<float>(options.default_head_dz_m);
@@ -234,7 +270,7 @@ absl::StatusOr<std::shared_ptr<const Model>> TrainModel(const std::vector<const 
         if (label.orientation) {
           out.has_orientation = true;
           out.orientation = *label.orientation;
-          if (copy == 1) {
+          if (t.mirror) {
             out.orientation.yaw_deg = -out.orientation.yaw_deg;
             out.orientation.roll_deg = -out.orientation.roll_deg;
           }

@@ -38,6 +38,9 @@ struct TrainerOptions {
   double min_foreground_fraction = 0.02;
   // Also learn each frame mirrored left-right (labels mirrored too): doubles the poses seen.
   bool mirror = true;
+  // Also learn copies of each frame whose head lies wholly inside the picture shifted by this many
+  // working pixels left, right, up and down (0: off). Teaches heads partly out of the picture.
+  int shift_augment_px = 0;
   // Surface-to-centre depth offset used when a label has no 3D centre: about half a head's depth.
   double default_head_dz_m = 0.09;
   // Worker threads for preprocessing and clustering; 0 means hardware concurrency.

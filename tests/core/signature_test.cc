@@ -62,7 +62,12 @@ TEST(Distance, AddsEveryTermWithItsConstant) {
   a.row_bits.pos[0] = 0b1;          // rows differ in one place by 1 -> K4*1 = 1
   a.col_bits.pos[0] = 0b1;
   b.col_bits.neg[0] = 0b1;          // cols opposite in one place -> K5*2 = 2
-  DistanceOptions k;                // 0.1, 0.1, 0.1, 1, 1
+  DistanceOptions k;                // the paper's typical constants
+  k.k1_mean = 0.1;
+  k.k2_stddev = 0.1;
+  k.k3_window = 0.1;
+  k.k4_rows = 1.0;
+  k.k5_cols = 1.0;
   EXPECT_NEAR(SignatureDistance(a, b, k, /*use_window=*/true, 1), 1 + 2 + 0.5 + 1 + 2, 1e-5);
   EXPECT_NEAR(SignatureDistance(a, b, k, /*use_window=*/false, 1), 1 + 2 + 1 + 2, 1e-5);
 }
