@@ -51,10 +51,10 @@ spec:
             - |
               set -eu
               dir="/models/$MODEL_NAME"
-              mkdir -p "$dir" /work/data
-              headtrack simulate --out /work/data --preset "$SIM_PRESET" --seed "$SEED"
+              mkdir -p "$dir" /scratch/data
+              headtrack simulate --out /scratch/data --preset "$SIM_PRESET" --seed "$SEED"
               set --
-              for s in /work/data/*/; do set -- "$@" "${s%/}"; done
+              for s in /scratch/data/*/; do set -- "$@" "${s%/}"; done
               tmp="$dir/.tmp-job-$POD_NAME"
               rm -rf "$tmp"
               mkdir "$tmp"
@@ -90,7 +90,7 @@ spec:
             - name: models
               mountPath: /models
             - name: work
-              mountPath: /work
+              mountPath: /scratch
       volumes:
         - name: models
           persistentVolumeClaim:

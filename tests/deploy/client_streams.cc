@@ -134,6 +134,9 @@ int main(int argc, char** argv) {
 
   headtrack::client::ClientOptions options;
   options.max_frames_in_flight = 4;
+  // With several targets the library picks the next one in turn when it re-opens a stream and
+  // waits up to connect_timeout for it; after a drain that target may be the stopped replica.
+  options.connect_timeout = absl::Seconds(2);
   auto client = headtrack::client::Client::Create(argv[1], options);
   if (!client.ok()) {
     std::fprintf(stderr, "client_streams: %s\n", client.status().ToString().c_str());
