@@ -19,6 +19,12 @@ for p in "${PACKAGES[@]}"; do
   fi
 done
 
+# The manifest validator runs on Node.js with npm. A machine may already have them from another
+# source (which also provides npm), so install Debian's only when the commands are missing.
+if ! command -v node >/dev/null 2>&1 || ! command -v npm >/dev/null 2>&1; then
+  missing+=(nodejs npm)
+fi
+
 if [ "${#missing[@]}" -eq 0 ]; then
   echo "install-deps: all ${#PACKAGES[@]} packages already installed"
   exit 0

@@ -1,0 +1,326 @@
+// headtrack bench: a load generator through the client library. N concurrent Track streams at a
+// given frame rate each (or unpaced), against the same server's Echo RPC with the same payload
+// and the same client pattern, so the report can give the service/echo throughput ratio.
+#ifdef HEADTRACK_HAVE_CLIENT
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cstdio>
+#include <fstream>
+#include <map>
+#include <sstream>
+#include <thread>
+
+#include <grpcpp/grpcpp.h>
+
+#include "absl/strings/str_cat.h"
+#include "absl/strings/str_format.h"
+#include "absl/synchronization/mutex.h"
+#include "client/client.h"
+#include "core/sim/simulator.h"
+#include "core/sim/presets.h"
+#include "proto/headtrack.grpc.pb.h"
+#include "tools/cli_util.h"
+#include "tools/command.h"
+#include "tools/flags.h"
+
+namespace headtrack::tools {
+namespace {
+
+namespace v1 = ::headtrack::v1;
+using Clock = std::chrono::steady_clock;
+
+constexpr char kUsage[] = R"(usage: headtrack bench --server HOST:PORT [flags]
+
+Streams simulated depth frames to headtrackd through the client library and reports frames/s and
+client-side latency (send to receive) p50/p99/p99.9; then runs the same pattern against the
+server's Echo RPC with the same payload size, and prints the service/echo throughput ratio.
+
+flags:
+  --server HOST:PORT   target (several comma-separated targets are round-robined)
+  --streams N          concurrent streams (default 1)
+  --fps F              frames per second per stream; 0 = unpaced, as fast as the window allows (default 0)
+  --seconds S          duration of each phase (default 5)
+  --size WxH           frame size (default 64x64; frames are simulated at this size)
+  --in-flight N        frames a stream may have unanswered (default 16)
+  --server-pid PID     read the server's CPU time and RSS from /proc (same machine only)
+  --no-echo            skip the echo baseline
+  --model-name NAME    model to track with (default "default")
+  --json FILE          also write the results as JSON)";
+
+struct ProcStats {
+  double cpu_s = 0;
+  double rss_kb = 0;
+};
+
+ProcStats ReadProc(int pid) {
+  ProcStats s;
+  if (pid <= 0) return s;
+  std::ifstream stat(absl::StrCat("/proc/", pid, "/stat"));
+  std::string line;
+  if (std::getline(stat, line)) {
+    // Fields after the ")" that ends the command name: utime is the 12th, stime the 13th.
+    std::istringstream in(line.substr(line.rfind(')') + 2));
+    std::string field;
+    double utime = 0, stime = 0;
+    for (int i = 1; i <= 13 && in >> field; ++i) {
+      if (i == 12) utime = std::stod(field);
+      if (i == 13) stime = std::stod(field);
+    }
+    s.cpu_s = (utime + stime) / static_cast<double>(sysconf(_SC_CLK_TCK));
+  }
+  std::ifstream status(absl::StrCat("/proc/", pid, "/status"));
+  while (std::getline(status, line)) {
+    if (line.rfind("VmRSS:", 0) == 0) s.rss_kb = std::stod(line.substr(6));
+  }
+  return s;
+}
+
+struct PhaseResult {
+  int64_t frames = 0, errors = 0;
+  double seconds = 0;
+  std::vector<double> latency_us;
+  ProcStats before, during, after;
+  double Fps() const { return seconds > 0 ? frames / seconds : 0; }
+  double Quantile(double q) const {
+    if (latency_us.empty()) return 0;
+    std::vector<double> v = latency_us;
+    const size_t k = std::min(v.size() - 1, static_cast<size_t>(q * (v.size() - 1) + 0.5));
+    std::nth_element(v.begin(), v.begin() + k, v.end());
+    return v[k];
+  }
+};
+
+// Paces one stream: the i-th frame is due at start + i / fps (fps 0: no pacing).
+void WaitUntilDue(Clock::time_point start, int64_t i, double fps) {
+  if (fps <= 0) return;
+  const auto due = start + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(i / fps));
+  std::this_thread::sleep_until(due);
+}
+
+PhaseResult RunTrack(client::Client& c, const v1::StreamConfig& config, const std::vector<std::string>& payloads,
+                     int streams, double fps, double seconds, int pid) {
+  PhaseResult out;
+  absl::Mutex mu;
+  std::atomic<int64_t> frames{0}, errors{0};
+  std::vector<std::vector<double>> lat(streams);
+  std::atomic<int> opened{0};
+  out.before = ReadProc(pid);
+  const Clock::time_point start = Clock::now();
+  const Clock::time_point stop = start + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(seconds));
+  std::atomic<bool> sampled{false};
+  std::vector<std::thread> threads;
+  for (int s = 0; s < streams; ++s) {
+    threads.emplace_back([&, s]() {
+      std::vector<Clock::time_point> sent;
+      absl::Mutex smu;
+      auto stream = c.OpenTrackStream(config, [&](const v1::TrackResponse& r) {
+        const auto now = Clock::now();
+        absl::MutexLock lock(&smu);
+        const auto id = static_cast<size_t>(r.frame_id());
+        if (id < sent.size()) lat[s].push_back(std::chrono::duration<double, std::micro>(now - sent[id]).count());
+        if (r.has_error()) ++errors;
+        ++frames;
+      });
+      if (!stream.ok()) {
+        std::fprintf(stderr, "bench: stream %d: %s\n", s, std::string(stream.status().message()).c_str());
+        ++errors;
+        return;
+      }
+      ++opened;
+      for (int64_t i = 0; Clock::now() < stop; ++i) {
+        WaitUntilDue(start, i, fps);
+        v1::Frame f;
+        f.set_frame_id(i);
+        f.set_capture_time_us(std::chrono::duration_cast<std::chrono::microseconds>(Clock::now() - start).count());
+        f.set_depth(payloads[i % payloads.size()]);
+        {
+          absl::MutexLock lock(&smu);
+          sent.push_back(Clock::now());
+        }
+        if (!(*stream)->Send(std::move(f)).ok()) break;
+        if (s == 0 && !sampled && Clock::now() > start + (stop - start) / 2) {
+          out.during = ReadProc(pid);
+          sampled = true;
+        }
+      }
+      (void)(*stream)->Close();
+    });
+  }
+  for (auto& t : threads) t.join();
+  out.seconds = std::chrono::duration<double>(Clock::now() - start).count();
+  out.after = ReadProc(pid);
+  out.frames = frames;
+  out.errors = errors;
+  for (auto& v : lat) out.latency_us.insert(out.latency_us.end(), v.begin(), v.end());
+  return out;
+}
+
+PhaseResult RunEcho(client::Client& c, const std::vector<std::string>& payloads, int streams, int in_flight,
+                    double fps, double seconds, int pid) {
+  PhaseResult out;
+  std::atomic<int64_t> frames{0}, errors{0};
+  std::vector<std::vector<double>> lat(streams);
+  out.before = ReadProc(pid);
+  const Clock::time_point start = Clock::now();
+  const Clock::time_point stop = start + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(seconds));
+  std::vector<std::thread> threads;
+  for (int s = 0; s < streams; ++s) {
+    threads.emplace_back([&, s]() {
+      auto stub = v1::Bench::NewStub(c.NextChannel());
+      grpc::ClientContext ctx;
+      auto rw = stub->Echo(&ctx);
+      absl::Mutex mu;
+      std::deque<Clock::time_point> sent;
+      int64_t outstanding = 0;
+      bool writes_done = false;
+      std::thread reader([&]() {
+        v1::EchoMessage m;
+        while (rw->Read(&m)) {
+          const auto now = Clock::now();
+          absl::MutexLock lock(&mu);
+          lat[s].push_back(std::chrono::duration<double, std::micro>(now - sent.front()).count());
+          sent.pop_front();
+          --outstanding;
+          ++frames;
+        }
+        absl::MutexLock lock(&mu);
+        writes_done = true;
+      });
+      for (int64_t i = 0; Clock::now() < stop; ++i) {
+        WaitUntilDue(start, i, fps);
+        {
+          // The same window as the track stream: at most `in_flight` unanswered.
+          absl::MutexLock lock(&mu);
+          auto room = [&]() { return outstanding < in_flight || writes_done; };
+          mu.Await(absl::Condition(&room));
+          if (writes_done) break;
+          sent.push_back(Clock::now());
+          ++outstanding;
+        }
+        v1::EchoMessage m;
+        m.set_payload(payloads[i % payloads.size()]);
+        if (!rw->Write(m)) break;
+      }
+      rw->WritesDone();
+      reader.join();
+      if (!rw->Finish().ok()) ++errors;
+    });
+  }
+  for (auto& t : threads) t.join();
+  out.seconds = std::chrono::duration<double>(Clock::now() - start).count();
+  out.after = ReadProc(pid);
+  out.frames = frames;
+  out.errors = errors;
+  for (auto& v : lat) out.latency_us.insert(out.latency_us.end(), v.begin(), v.end());
+  return out;
+}
+
+std::string Describe(const char* name, const PhaseResult& r, int streams, int pid) {
+  std::string s = absl::StrFormat("%-6s %9.0f frames/s  latency p50 %7.0f us  p99 %7.0f us  p99.9 %7.0f us  (%lld frames, %lld errors, %.1f s)",
+                                  name, r.Fps(), r.Quantile(0.5), r.Quantile(0.99), r.Quantile(0.999),
+                                  static_cast<long long>(r.frames), static_cast<long long>(r.errors), r.seconds);
+  if (pid > 0) {
+    const double cpu = r.after.cpu_s - r.before.cpu_s;
+    absl::StrAppendFormat(&s, "\n       server CPU %.2f cores; RSS %.0f KB before, %.0f KB mid-run: %.1f KB per stream",
+                          cpu / r.seconds, r.before.rss_kb, r.during.rss_kb,
+                          (r.during.rss_kb - r.before.rss_kb) / std::max(1, streams));
+  }
+  return s;
+}
+
+int RunBench(const std::vector<std::string>& args) {
+  FlagParser flags;
+  flags.Value("server").Value("streams").Value("fps").Value("seconds").Value("size").Value("in-flight");
+  flags.Value("server-pid").Value("model-name").Value("json").Bool("no-echo");
+  if (auto s = flags.Parse(args); !s.ok()) return Usage("bench", std::string(s.message()), kUsage);
+  if (!flags.Has("server")) return Usage("bench", "--server HOST:PORT is required", kUsage);
+  auto streams = flags.GetInt("streams", 1);
+  auto fps = flags.GetDouble("fps", 0);
+  auto seconds = flags.GetDouble("seconds", 5);
+  auto size = flags.GetSize("size", {64, 64});
+  auto in_flight = flags.GetInt("in-flight", 16);
+  auto pid = flags.GetInt("server-pid", 0);
+  for (const absl::Status& s : {streams.status(), fps.status(), seconds.status(), size.status(), in_flight.status(), pid.status()}) {
+    if (!s.ok()) return Usage("bench", std::string(s.message()), kUsage);
+  }
+  if (*streams < 1 || *streams > 10000 || *fps < 0 || !(*seconds > 0) || *seconds > 3600 || *in_flight < 1) {
+    return Usage("bench", "need 1 <= --streams <= 10000, --fps >= 0, 0 < --seconds <= 3600, --in-flight >= 1", kUsage);
+  }
+
+  // Frames: a simulated movie at the requested size, as raw little-endian uint16 millimetres.
+  auto specs = sim::PresetSpecs("quick", 1);
+  if (!specs.ok()) return Fail("bench", specs.status());
+  sim::SequenceSpec spec = (*specs)[0];
+  spec.width = size->first;
+  spec.height = size->second;
+  spec.num_frames = 30;
+  auto movie = sim::Simulate(spec, 2);
+  if (!movie.ok()) return Fail("bench", movie.status());
+  std::vector<std::string> payloads;
+  for (const DepthImage& d : movie->seq.frames) {
+    std::string bytes(static_cast<size_t>(d.size()) * 2, '\0');
+    for (Eigen::Index i = 0; i < d.size(); ++i) {
+      const uint16_t v = static_cast<uint16_t>(std::clamp(d.data()[i] * 1000.0f + 0.5f, 0.0f, 65535.0f));
+      bytes[2 * i] = static_cast<char>(v & 0xff);
+      bytes[2 * i + 1] = static_cast<char>(v >> 8);
+    }
+    payloads.push_back(std::move(bytes));
+  }
+  client::ClientOptions copt;
+  copt.max_frames_in_flight = *in_flight;
+  copt.reconnect.enabled = false;
+  auto client = client::Client::Create(flags.Get("server"), copt);
+  if (!client.ok()) return Fail("bench", client.status());
+  v1::StreamConfig config;
+  config.set_model_name(flags.Get("model-name", "default"));
+  config.set_encoding(v1::DEPTH_ENCODING_RAW_UINT16);
+  config.set_depth_unit_m(0.001);
+  config.set_width_px(spec.width);
+  config.set_height_px(spec.height);
+  const Intrinsics& k = movie->seq.info.intrinsics;
+  config.mutable_intrinsics()->set_fx_px(k.fx_px);
+  config.mutable_intrinsics()->set_fy_px(k.fy_px);
+  config.mutable_intrinsics()->set_cx_px(k.cx_px);
+  config.mutable_intrinsics()->set_cy_px(k.cy_px);
+
+  std::printf("bench: %d stream(s), %s, %dx%d frames (%zu bytes), %d in flight, %.1f s per phase\n", *streams,
+              *fps > 0 ? absl::StrFormat("%.0f fps each", *fps).c_str() : "unpaced", spec.width, spec.height,
+              payloads[0].size(), *in_flight, *seconds);
+  const PhaseResult track = RunTrack(**client, config, payloads, *streams, *fps, *seconds, *pid);
+  std::printf("%s\n", Describe("track", track, *streams, *pid).c_str());
+  std::optional<PhaseResult> echo;
+  if (!flags.GetBool("no-echo")) {
+    echo = RunEcho(**client, payloads, *streams, *in_flight, *fps, *seconds, *pid);
+    std::printf("%s\n", Describe("echo", *echo, *streams, *pid).c_str());
+    std::printf("service/echo throughput ratio %.2f\n", echo->Fps() > 0 ? track.Fps() / echo->Fps() : 0.0);
+  }
+  if (flags.Has("json")) {
+    std::string j = absl::StrFormat(
+        "{\"streams\": %d, \"fps_per_stream\": %.1f, \"width\": %d, \"height\": %d, \"track_fps\": %.1f, "
+        "\"track_p50_us\": %.1f, \"track_p99_us\": %.1f, \"track_p999_us\": %.1f, \"track_errors\": %lld",
+        *streams, *fps, spec.width, spec.height, track.Fps(), track.Quantile(0.5), track.Quantile(0.99),
+        track.Quantile(0.999), static_cast<long long>(track.errors));
+    if (echo) {
+      absl::StrAppendFormat(&j, ", \"echo_fps\": %.1f, \"echo_p50_us\": %.1f, \"echo_p99_us\": %.1f, \"ratio\": %.3f",
+                            echo->Fps(), echo->Quantile(0.5), echo->Quantile(0.99),
+                            echo->Fps() > 0 ? track.Fps() / echo->Fps() : 0.0);
+    }
+    if (*pid > 0) {
+      absl::StrAppendFormat(&j, ", \"server_cpu_cores\": %.2f, \"server_rss_kb_per_stream\": %.1f",
+                            (track.after.cpu_s - track.before.cpu_s) / track.seconds,
+                            (track.during.rss_kb - track.before.rss_kb) / *streams);
+    }
+    j += "}\n";
+    std::ofstream(flags.Get("json")) << j;
+  }
+  return track.errors == 0 ? 0 : 1;
+}
+
+}  // namespace
+
+HT_REGISTER_COMMAND(kBenchCommand, "bench", "load-test a server through the client library, against echo",
+                    kUsage, RunBench);
+
+}  // namespace headtrack::tools
+#endif  // HEADTRACK_HAVE_CLIENT
