@@ -164,6 +164,7 @@ PhaseResult RunEcho(client::Client& c, const std::vector<std::string>& payloads,
   out.before = ReadProc(pid);
   const Clock::time_point start = Clock::now();
   const Clock::time_point stop = start + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(seconds));
+  std::atomic<bool> sampled{false};
   std::vector<std::thread> threads;
   for (int s = 0; s < streams; ++s) {
     threads.emplace_back([&, s]() {
@@ -201,6 +202,10 @@ PhaseResult RunEcho(client::Client& c, const std::vector<std::string>& payloads,
         v1::EchoMessage m;
         m.set_payload(payloads[i % payloads.size()]);
         if (!rw->Write(m)) break;
+        if (s == 0 && !sampled && Clock::now() > start + (stop - start) / 2) {
+          out.during = ReadProc(pid);
+          sampled = true;
+        }
       }
       rw->WritesDone();
       reader.join();
