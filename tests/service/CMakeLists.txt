@@ -1,0 +1,26 @@
+# service_tests: the server, the client and the CLI against real servers on port 0 (in-process, and
+# headtrackd as a subprocess for reflection, the ready line and SIGTERM).
+# The test binary links headtrack::server but not gRPC's reflection library, so it can carry its own
+# client stubs for the standard health and reflection protocols.
+find_package(Protobuf REQUIRED)
+find_package(gRPC CONFIG REQUIRED)
+headtrack_grpc_generate(SERVICE_TEST_PROTO_SOURCES
+  ROOT ${CMAKE_CURRENT_SOURCE_DIR}/protos
+  GEN_DIR ${CMAKE_CURRENT_BINARY_DIR}/gen
+  PROTOS grpc/health/v1/health.proto grpc/reflection/v1alpha/reflection.proto)
+add_library(service_test_protos STATIC ${SERVICE_TEST_PROTO_SOURCES})
+target_compile_options(service_test_protos PRIVATE -w)
+target_include_directories(service_test_protos PUBLIC ${CMAKE_CURRENT_BINARY_DIR}/gen)
+target_link_libraries(service_test_protos PUBLIC protobuf::libprotobuf gRPC::grpc++)
+
+file(GLOB SERVICE_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cc)
+add_executable(service_tests ${SERVICE_TEST_SOURCES})
+target_link_libraries(service_tests PRIVATE
+  headtrack::server headtrack::client headtrack::core service_test_protos
+  GTest::gtest GTest::gtest_main)
+target_compile_definitions(service_tests PRIVATE
+  HEADTRACK_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  HEADTRACK_BIN_DIR="${CMAKE_RUNTIME_OUTPUT_DIRECTORY}")
+# The subprocess tests run the real binaries.
+add_dependencies(service_tests headtrackd headtrack)
+gtest_discover_tests(service_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)

@@ -1,0 +1,298 @@
+// Operating the service: health, metrics, model management, the headtrackd binary (ready line,
+// reflection, SIGTERM drain), the CLI against it, and reconnection across a server restart.
+#include <signal.h>
+
+#include <atomic>
+#include <set>
+#include <thread>
+#include <vector>
+
+#include <grpcpp/grpcpp.h>
+
+#include "absl/strings/match.h"
+#include "absl/strings/str_cat.h"
+#include "absl/strings/str_split.h"
+#include "absl/synchronization/mutex.h"
+#include "client/client.h"
+#include "core/dataset.h"
+#include "core/file_util.h"
+#include "core/sequence.h"
+#include "grpc/health/v1/health.grpc.pb.h"
+#include "grpc/reflection/v1alpha/reflection.grpc.pb.h"
+#include "gtest/gtest.h"
+#include "server/metrics.h"
+#include "server/model_repository.h"
+#include "tests/service/service_test_util.h"
+
+namespace headtrack::testing {
+namespace {
+
+constexpr auto kTimeout = std::chrono::seconds(30);
+using grpc::health::v1::HealthCheckResponse;
+
+HealthCheckResponse::ServingStatus Health(const std::string& address, const std::string& service) {
+  auto stub = grpc::health::v1::Health::NewStub(grpc::CreateChannel(address, grpc::InsecureChannelCredentials()));
+  grpc::ClientContext context;
+  context.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(5));
+  grpc::health::v1::HealthCheckRequest request;
+  request.set_service(service);
+  HealthCheckResponse response;
+  const grpc::Status status = stub->Check(&context, request, &response);
+  return status.ok() ? response.status() : HealthCheckResponse::UNKNOWN;
+}
+
+TEST(OperationsTest, HealthSaysServingOnlyWhileAModelServes) {
+  ScratchDir dir;
+  auto server = StartTestServer(TestServerOptions(dir.Sub("repo")));
+  ASSERT_TRUE(server.ok());
+  const std::string address = (*server)->grpc_address();
+  EXPECT_EQ(Health(address, ""), HealthCheckResponse::NOT_SERVING);
+  EXPECT_EQ(Health(address, "headtrack.v1.HeadTracker"), HealthCheckResponse::NOT_SERVING);
+  ASSERT_TRUE((*server)->repository().Publish("m", QuickModel()).ok());
+  EXPECT_EQ(Health(address, ""), HealthCheckResponse::SERVING);
+  EXPECT_EQ(Health(address, "headtrack.v1.HeadTracker"), HealthCheckResponse::SERVING);
+
+  auto c = client::Client::Create(address);
+  ASSERT_TRUE(c.ok());
+  auto unloaded = (*c)->UnloadModel("m");
+  ASSERT_TRUE(unloaded.ok()) << unloaded.status();
+  EXPECT_EQ(Health(address, ""), HealthCheckResponse::NOT_SERVING);
+  auto loaded = (*c)->LoadModel("m");
+  ASSERT_TRUE(loaded.ok()) << loaded.status();
+  EXPECT_EQ(loaded->latest_available_version(), 1);
+  EXPECT_EQ(Health(address, ""), HealthCheckResponse::SERVING);
+  EXPECT_EQ((*c)->LoadModel("absent").status().code(), absl::StatusCode::kNotFound);
+}
+
+TEST(OperationsTest, ModelCallsReportVersionsStatesAndMetadata) {
+  ScratchDir dir;
+  auto server = StartTestServer(TestServerOptions(dir.Sub("repo")));
+  ASSERT_TRUE(server.ok());
+  ASSERT_TRUE((*server)->repository().Publish("m", QuickModel()).ok());
+  ASSERT_TRUE((*server)->repository().Publish("m", QuickModel()).ok());
+  auto c = client::Client::Create((*server)->grpc_address());
+  ASSERT_TRUE(c.ok());
+  auto list = (*c)->ListModels();
+  ASSERT_TRUE(list.ok());
+  ASSERT_EQ(list->models_size(), 1);
+  EXPECT_EQ(list->models(0).name(), "m");
+  EXPECT_EQ(list->models(0).latest_available_version(), 2);
+  ASSERT_EQ(list->models(0).versions_size(), 2);
+  EXPECT_EQ(list->models(0).versions(0).state(), v1::MODEL_STATE_AVAILABLE);
+  auto meta = (*c)->GetModel("m", 1);
+  ASSERT_TRUE(meta.ok());
+  EXPECT_EQ(meta->version(), 1);
+  EXPECT_EQ(meta->working_width_px(), 64);
+  EXPECT_EQ(meta->representatives(), QuickModel()->summary().representatives);
+  EXPECT_EQ(meta->training().frames(), 180);
+  // Unloading one version leaves the other serving.
+  auto st = (*c)->UnloadModel("m", 2);
+  ASSERT_TRUE(st.ok());
+  EXPECT_EQ(st->latest_available_version(), 1);
+  EXPECT_EQ((*c)->UnloadModel("m", 9).status().code(), absl::StatusCode::kNotFound);
+}
+
+TEST(OperationsTest, AMetricsScrapePassesPromtoolAndCountsEveryFrameSent) {
+  ASSERT_TRUE(OnPath("promtool")) << "promtool is missing: run scripts/install-deps.sh (Debian package prometheus)";
+  ScratchDir dir;
+  server::ServerOptions options = TestServerOptions(dir.Sub("repo"));
+  options.metrics_address = "127.0.0.1:0";
+  auto server = StartTestServer(options);
+  ASSERT_TRUE(server.ok());
+  ASSERT_TRUE((*server)->repository().Publish("m", QuickModel()).ok());
+  auto c = client::Client::Create((*server)->grpc_address());
+  ASSERT_TRUE(c.ok());
+  const LabelledSequence& seq = QuickSequences()[0];
+  const int frames = static_cast<int>(seq.frames.size());
+  int tracking = 0, lost = 0, no_person = 0;
+  {
+    auto stream = (*c)->OpenTrackStream(ConfigFor(seq, "m"));
+    ASSERT_TRUE(stream.ok());
+    for (int i = 0; i < frames; ++i) ASSERT_TRUE((*stream)->Send(FrameOf(seq, i)).ok()) << i;
+    // One bad frame, counted as an error.
+    v1::Frame bad = FrameOf(seq, 0);
+    bad.set_frame_id(frames);
+    bad.mutable_depth()->resize(3);
+    ASSERT_TRUE((*stream)->Send(bad).ok());
+    for (int i = 0; i <= frames; ++i) {
+      auto r = (*stream)->Receive();
+      ASSERT_TRUE(r.ok());
+      if (r->has_error()) continue;
+      tracking += r->status() == v1::TRACK_STATUS_TRACKING;
+      lost += r->status() == v1::TRACK_STATUS_LOST;
+      no_person += r->status() == v1::TRACK_STATUS_NO_PERSON;
+    }
+    ASSERT_TRUE((*stream)->Close().ok());
+  }
+  // The client has its final status slightly before the server's reactor is gone.
+  ASSERT_TRUE(WaitFor(
+      [&] { return absl::StrContains((*server)->metrics().Serialize(), "headtrack_active_streams 0\n"); }, kTimeout));
+  auto text = HttpGet((*server)->metrics_address(), "/metrics");
+  ASSERT_TRUE(text.ok()) << text.status();
+  auto checked = RunCommand({"promtool", "check", "metrics"}, *text);
+  ASSERT_TRUE(checked.ok());
+  EXPECT_EQ(checked->exit_code, 0) << checked->output << "\n" << *text;
+
+  auto expect_line = [&](const std::string& line) {
+    EXPECT_TRUE(absl::StrContains(*text, line + "\n")) << "missing \"" << line << "\" in\n" << *text;
+  };
+  expect_line(absl::StrCat("headtrack_frames_total{status=\"tracking\"} ", tracking));
+  expect_line(absl::StrCat("headtrack_frames_total{status=\"lost\"} ", lost));
+  expect_line(absl::StrCat("headtrack_frames_total{status=\"no_person\"} ", no_person));
+  expect_line("headtrack_frames_total{status=\"error\"} 1");
+  EXPECT_EQ(tracking + lost + no_person, frames);
+  expect_line(absl::StrCat("headtrack_frame_latency_seconds_count{stage=\"total\"} ", frames + 1));
+  expect_line(absl::StrCat("headtrack_frame_latency_seconds_count{stage=\"match\"} ", frames));
+  expect_line("headtrack_rpcs_total{code=\"OK\",method=\"Track\"} 1");
+  expect_line("headtrack_active_streams 0");
+  expect_line("headtrack_model_version_info{model=\"m\",version=\"1\"} 1");
+  EXPECT_TRUE(absl::StrContains(*text, "headtrack_received_bytes_total "));
+  EXPECT_TRUE(absl::StrContains(*text, "# TYPE headtrack_training_duration_seconds histogram"));
+}
+
+TEST(OperationsTest, ReconnectionLosesAndDuplicatesNoFrameWhenTheServerRestartsMidStream) {
+  ScratchDir dir;
+  server::ServerOptions options = TestServerOptions(dir.Sub("repo"));
+  auto first = StartTestServer(options);
+  ASSERT_TRUE(first.ok());
+  ASSERT_TRUE((*first)->repository().Publish("m", QuickModel()).ok());  // on disk: the restart serves it too
+  const int port = (*first)->grpc_port();
+  options.grpc_address = absl::StrCat("127.0.0.1:", port);
+
+  client::ClientOptions client_options;
+  client_options.reconnect.initial_backoff = absl::Milliseconds(20);
+  client_options.reconnect.max_backoff = absl::Milliseconds(200);
+  auto c = client::Client::Create(options.grpc_address, client_options);
+  ASSERT_TRUE(c.ok());
+  const LabelledSequence& seq = QuickSequences()[0];
+  constexpr int kFrames = 300;
+  absl::Mutex mu;
+  std::vector<v1::TrackResponse> got;
+  auto stream = (*c)->OpenTrackStream(ConfigFor(seq, "m"), [&](const v1::TrackResponse& r) {
+    absl::MutexLock lock(&mu);
+    got.push_back(r);
+  });
+  ASSERT_TRUE(stream.ok());
+  std::thread sender([&] {
+    for (int i = 0; i < kFrames; ++i) {
+      v1::Frame f = FrameOf(seq, i % static_cast<int>(seq.frames.size()));
+      f.set_frame_id(i);
+      EXPECT_TRUE((*stream)->Send(std::move(f)).ok());
+    }
+  });
+  auto answered = [&] {
+    absl::MutexLock lock(&mu);
+    return got.size();
+  };
+  ASSERT_TRUE(WaitFor([&] { return answered() >= 50; }, kTimeout));
+  // Restart on the same port: drain the first server (its streams end with UNAVAILABLE), start
+  // a second one.
+  (*first)->Shutdown();
+  first->reset();
+  auto second = StartTestServer(options);
+  ASSERT_TRUE(second.ok()) << second.status();
+  sender.join();
+  ASSERT_TRUE((*stream)->Close().ok());
+  EXPECT_GE((*stream)->reconnects(), 1);
+  absl::MutexLock lock(&mu);
+  ASSERT_EQ(got.size(), static_cast<size_t>(kFrames));
+  for (int i = 0; i < kFrames; ++i) {
+    EXPECT_EQ(got[i].frame_id(), i);
+    EXPECT_FALSE(got[i].has_error()) << i << ": " << got[i].error().message();
+  }
+}
+
+// headtrackd as users run it: a bare start (embedded model), the ready line, health, reflection,
+// the CLI, then SIGTERM.
+TEST(OperationsTest, BareHeadtrackdServesTheEmbeddedModelAnswersReflectionAndDrainsOnSigterm) {
+  const std::string bin = HEADTRACK_BIN_DIR;
+  auto proc = Subprocess::Start({bin + "/headtrackd", "--grpc-address", "127.0.0.1:0", "--metrics-address",
+                                 "127.0.0.1:0", "--drain-timeout-s", "5"});
+  ASSERT_TRUE(proc.ok());
+  auto line = (*proc)->ReadLine(std::chrono::seconds(60));
+  ASSERT_TRUE(line.ok()) << line.status();
+  // headtrackd ready grpc=127.0.0.1:PORT metrics=127.0.0.1:PORT models=default:1
+  const std::vector<std::string> parts = absl::StrSplit(*line, ' ');
+  ASSERT_EQ(parts.size(), 5u) << *line;
+  EXPECT_EQ(parts[0], "headtrackd");
+  EXPECT_EQ(parts[1], "ready");
+  ASSERT_TRUE(absl::StartsWith(parts[2], "grpc=127.0.0.1:")) << *line;
+  ASSERT_TRUE(absl::StartsWith(parts[3], "metrics=127.0.0.1:")) << *line;
+  EXPECT_EQ(parts[4], "models=default:1");
+  const std::string address = parts[2].substr(5);
+
+  EXPECT_EQ(Health(address, ""), HealthCheckResponse::SERVING);
+
+  auto channel = grpc::CreateChannel(address, grpc::InsecureChannelCredentials());
+  auto reflection = grpc::reflection::v1alpha::ServerReflection::NewStub(channel);
+  grpc::ClientContext context;
+  context.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(5));
+  auto rw = reflection->ServerReflectionInfo(&context);
+  grpc::reflection::v1alpha::ServerReflectionRequest request;
+  request.set_list_services("");
+  ASSERT_TRUE(rw->Write(request));
+  rw->WritesDone();
+  grpc::reflection::v1alpha::ServerReflectionResponse response;
+  ASSERT_TRUE(rw->Read(&response));
+  std::set<std::string> services;
+  for (const auto& s : response.list_services_response().service()) services.insert(s.name());
+  EXPECT_TRUE(rw->Finish().ok());
+  EXPECT_EQ(services.count("headtrack.v1.HeadTracker"), 1u);
+  EXPECT_EQ(services.count("headtrack.v1.Bench"), 1u);
+  EXPECT_EQ(services.count("grpc.health.v1.Health"), 1u);
+  EXPECT_EQ(services.count("grpc.reflection.v1alpha.ServerReflection"), 1u);
+
+  // The CLI against it: models list, and track --server writing the results CSV.
+  auto models = RunCommand({bin + "/headtrack", "models", "--server", address, "list"}, "");
+  ASSERT_TRUE(models.ok());
+  EXPECT_EQ(models->exit_code, 0) << models->output;
+  EXPECT_TRUE(absl::StrContains(models->output, "version 1  AVAILABLE")) << models->output;
+  ScratchDir dir;
+  ASSERT_TRUE(SaveSequence(QuickSequences()[0], dir.Sub("seq")).ok());
+  auto tracked = RunCommand({bin + "/headtrack", "track", "--server", address, "--out", dir.Sub("out.csv"),
+                             dir.Sub("seq")}, "");
+  ASSERT_TRUE(tracked.ok());
+  EXPECT_EQ(tracked->exit_code, 0) << tracked->output;
+  auto csv = ReadFileToString(dir.Sub("out.csv"));
+  ASSERT_TRUE(csv.ok());
+  auto results = ParseResultsCsv(*csv, "out.csv");
+  ASSERT_TRUE(results.ok()) << results.status();
+  EXPECT_EQ(results->size(), QuickSequences()[0].frames.size());
+
+  // A stream left open is ended with UNAVAILABLE by the drain; the process exits 0 in time.
+  client::ClientOptions no_retry;
+  no_retry.reconnect.enabled = false;
+  auto c = client::Client::Create(address, no_retry);
+  ASSERT_TRUE(c.ok());
+  auto stream = (*c)->OpenTrackStream(ConfigFor(QuickSequences()[0], "default"));
+  ASSERT_TRUE(stream.ok());
+  ASSERT_TRUE((*stream)->Send(FrameOf(QuickSequences()[0], 0)).ok());
+  auto first = (*stream)->Receive();
+  ASSERT_TRUE(first.ok());
+  EXPECT_FALSE(first->has_error());
+  (*proc)->Signal(SIGTERM);
+  auto code = (*proc)->Wait(std::chrono::seconds(10));
+  ASSERT_TRUE(code.ok()) << code.status();
+  EXPECT_EQ(*code, 0);
+  EXPECT_EQ((*stream)->Receive().status().code(), absl::StatusCode::kUnavailable);
+}
+
+TEST(OperationsTest, ADrainingServerRefusesNewStreamsWithUnavailable) {
+  ScratchDir dir;
+  auto server = StartTestServer(TestServerOptions(dir.Sub("repo")));
+  ASSERT_TRUE(server.ok());
+  ASSERT_TRUE((*server)->repository().Publish("m", QuickModel()).ok());
+  const std::string address = (*server)->grpc_address();
+  (*server)->Shutdown();
+  client::ClientOptions quick;
+  quick.connect_timeout = absl::Milliseconds(200);
+  quick.reconnect.enabled = false;
+  auto c = client::Client::Create(address, quick);
+  ASSERT_TRUE(c.ok());
+  EXPECT_EQ((*c)->OpenTrackStream(ConfigFor(QuickSequences()[0], "m")).status().code(),
+            absl::StatusCode::kUnavailable);
+  EXPECT_EQ((*c)->ListModels().status().code(), absl::StatusCode::kUnavailable);
+}
+
+}  // namespace
+}  // namespace headtrack::testing
