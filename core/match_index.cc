@@ -98,6 +98,10 @@ std::vector<uint64_t>& GroupOrderScratch() {
   thread_local std::vector<uint64_t> order;
   return order;
 }
+std::vector<float>& BoundScratch() {
+  thread_local std::vector<float> b;
+  return b;
+}
 std::vector<float>& CentreDistanceScratch() {
   thread_local std::vector<float> d;
   return d;
@@ -129,29 +133,39 @@ __attribute__((target_clones("popcnt", "default"))) void SearchPartition(
   };
 
   std::vector<float>& to_centre = CentreDistanceScratch();
+  std::vector<float>& bound = BoundScratch();
   std::vector<uint64_t>& order = GroupOrderScratch();
   to_centre.resize(groups);
-  order.resize(groups);
+  bound.resize(groups);
   for (int g = 0; g < groups; ++g) {
     const float dc = measure(p.begin[g]);
     to_centre[g] = dc;
     const float slack = kSlack * (dc + p.max_radius[g] + 1.f);
     float lb = std::max(dc - p.max_radius[g], p.min_radius[g] - dc) - slack;
     if (p.begin[g + 1] - p.begin[g] <= 1) lb = kInf;  // nothing but the centre, already measured
-    lb = std::max(lb, 0.f);
-    // Non-negative floats order like their bit patterns: sort (bound, group) as one integer.
-    uint32_t bits;
-    std::memcpy(&bits, &lb, sizeof(bits));
-    order[g] = (static_cast<uint64_t>(bits) << 32) | static_cast<uint32_t>(g);
+    bound[g] = std::max(lb, 0.f);
   }
   if (stats) stats->centres_measured += groups;
+  // The centres already give a threshold; only groups within it need ordering (the threshold
+  // only falls from here on).
+  const float after_centres = threshold();
+  order.clear();
+  for (int g = 0; g < groups; ++g) {
+    if (bound[g] > after_centres) continue;
+    // Non-negative floats order like their bit patterns: sort (bound, group) as one integer.
+    uint32_t bits;
+    std::memcpy(&bits, &bound[g], sizeof(bits));
+    order.push_back((static_cast<uint64_t>(bits) << 32) | static_cast<uint32_t>(g));
+  }
+  if (stats) stats->groups_skipped += groups - static_cast<int64_t>(order.size());
   std::sort(order.begin(), order.end());
-  for (int o = 0; o < groups; ++o) {
+  const int candidates = static_cast<int>(order.size());
+  for (int o = 0; o < candidates; ++o) {
     const uint32_t lb_bits = static_cast<uint32_t>(order[o] >> 32);
     float lb;
     std::memcpy(&lb, &lb_bits, sizeof(lb));
     if (lb > threshold()) {
-      if (stats) stats->groups_skipped += groups - o;
+      if (stats) stats->groups_skipped += candidates - o;
       break;
     }
     const int g = static_cast<int>(order[o] & 0xffffffffu);

@@ -29,7 +29,8 @@ namespace {
 // given count is the trained one grown (or cut) to exactly that count by GrowModel.
 constexpr int kPaperRepresentatives = 1443;
 constexpr uint64_t kGrowSeed = 7;
-constexpr int kCandidates = 8;  // TrackerOptions::max_candidates
+// The tracker's default number of candidates (TrackerOptions::max_candidates).
+const int kCandidates = TrackerOptions{}.max_candidates;
 
 std::shared_ptr<const Model> ModelWith(int count) {
   static std::mutex mu;
@@ -124,7 +125,8 @@ void BM_MatchIndexNoWindow(benchmark::State& state) {
 }
 BENCHMARK(BM_MatchIndexNoWindow)->Apply(RepresentativeCounts)->Unit(benchmark::kMicrosecond);
 
-// Stage 4: aligning one candidate's patch (radius 3, the tracker's default) over the frame.
+// Stage 4: aligning one candidate's patch over the frame as the tracker does by default
+// (TrackerOptions: align_radius_px, coarse_to_fine).
 void BM_AlignPatch(benchmark::State& state) {
   const auto model = ModelWith(kPaperRepresentatives);
   const auto& frames = Frames();
@@ -136,17 +138,18 @@ void BM_AlignPatch(benchmark::State& state) {
     patches.push_back(r.best.empty() ? &model->representatives()[0].patch
                                      : &model->representatives()[r.best[0].representative].patch);
   }
-  const int radius = TrackerOptions{}.align_radius_px;
+  const TrackerOptions o;
   size_t i = 0;
   for (auto _ : state) {
     const size_t k = i++ % frames.size();
-    benchmark::DoNotOptimize(AlignPatch(frames[k].foreground, *patches[k], radius));
+    benchmark::DoNotOptimize(o.coarse_to_fine ? AlignPatchCoarseToFine(frames[k].foreground, *patches[k], o.align_radius_px)
+                                              : AlignPatch(frames[k].foreground, *patches[k], o.align_radius_px));
   }
 }
 BENCHMARK(BM_AlignPatch);
 
-// Stage 5 directly: the weights (D^K6 C^K7)^-1 of 8 candidates and the weighted window and labels
-// (algorithm.md section 5), with the tracker's default K6 = 1, K7 = 2.
+// Stage 5 directly: the weights (D^K6 C^K7)^-1 of 8 candidates (those within the candidate ratio) and the weighted window and labels
+// (algorithm.md section 5), with the tracker's default K6 and K7.
 void BM_Interpolation(benchmark::State& state) {
   const auto model = ModelWith(kPaperRepresentatives);
   const auto& reps = model->representatives();
@@ -156,17 +159,17 @@ void BM_Interpolation(benchmark::State& state) {
     const Representative* rep;
   };
   std::vector<Scored> scored;
-  for (int i = 0; i < kCandidates; ++i) scored.push_back(Scored{2.0 + 0.3 * i, 0.1 + 0.02 * i, &reps[i * 7]});
+  for (int i = 0; i < 8; ++i) scored.push_back(Scored{2.0 + 0.3 * i, 0.1 + 0.02 * i, &reps[i * 7]});
   for (auto _ : state) {
-    double total = 0, w[kCandidates];
-    for (int i = 0; i < kCandidates; ++i) {
+    double total = 0, w[8];
+    for (int i = 0; i < 8; ++i) {
       w[i] = 1.0 / (std::pow(std::max(scored[i].d, o.weight_epsilon), o.k6) *
                     std::pow(std::max(scored[i].c, o.weight_epsilon), o.k7));
       total += w[i];
     }
     Window win;
     double du = 0, dv = 0, dz = 0, ys = 0, yc = 0;
-    for (int i = 0; i < kCandidates; ++i) {
+    for (int i = 0; i < 8; ++i) {
       const double k = w[i] / total;
       const Representative& r = *scored[i].rep;
       win.x0 += k * r.signature.window.x0;

@@ -128,7 +128,7 @@ void ExpectSameAsLinearOnQueries(const std::shared_ptr<const Model>& model, cons
   ASSERT_TRUE(index.ok()) << index.status();
   for (size_t q = 0; q < queries.size(); ++q) {
     for (bool use_window : {false, true}) {
-      for (int n : {1, 3, 8, 40}) {
+      for (int n : {1, 3, 8, 48}) {
         ExpectSameAsLinear(*model, **index, queries[q], use_window, n,
                            "query " + std::to_string(q) + (use_window ? " with" : " without") + " window, n " +
                                std::to_string(n));
