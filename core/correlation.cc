@@ -54,43 +54,95 @@ float PatchCorrelation(const DepthImage& image, const Patch& stored) {
   return total / n;
 }
 
-float PatchCorrelationAt(const DepthImage& image, const Patch& stored, int dx, int dy) {
+void CorrelationFrame::Reset(const DepthImage& image) {
+  image_ = &image;
+  cols_ = static_cast<int>(image.cols());
+  rows_ = static_cast<int>(image.rows());
+  table_.assign(static_cast<size_t>(rows_ + 1) * (cols_ + 1), 0.0);
+  const int stride = cols_ + 1;
+  for (int r = 0; r < rows_; ++r) {
+    double row = 0;
+    const float* p = image.data() + static_cast<Eigen::Index>(r) * cols_;
+    for (int c = 0; c < cols_; ++c) {
+      row += p[c];
+      table_[(r + 1) * stride + c + 1] = table_[r * stride + c + 1] + row;
+    }
+  }
+}
+
+double CorrelationFrame::SumIn(int x0, int y0, int x1, int y1) const {
+  x0 = std::clamp(x0, 0, cols_);
+  x1 = std::clamp(x1, 0, cols_);
+  y0 = std::clamp(y0, 0, rows_);
+  y1 = std::clamp(y1, 0, rows_);
+  if (x1 <= x0 || y1 <= y0) return 0.0;
+  const int stride = cols_ + 1;
+  return table_[y1 * stride + x1] - table_[y0 * stride + x1] - table_[y1 * stride + x0] + table_[y0 * stride + x0];
+}
+
+namespace {
+
+double PatchSum(const Patch& p) {
+  double s = 0;
+  for (const float v : p.depth_m) s += v;
+  return s;
+}
+
+}  // namespace
+
+float PatchCorrelationAt(const CorrelationFrame& frame, const Patch& stored, double stored_sum, int dx, int dy) {
+  const DepthImage& image = frame.image();
   const int cols = static_cast<int>(image.cols()), rows = static_cast<int>(image.rows());
   const int n = stored.width * stored.height;
   if (n <= 0) return kNoCorrelation;
   const int x0 = stored.x0 + dx, y0 = stored.y0 + dy;
-  // The part of the shifted patch that lies inside the image.
+  const double sum_i = frame.SumIn(x0, y0, x0 + stored.width, y0 + stored.height);
+  if (sum_i <= 0 || stored_sum <= 0) return kNoCorrelation;
+  const float inv_i = static_cast<float>(n / sum_i), inv_j = static_cast<float>(n / stored_sum);
+  // The part of the shifted patch that lies inside the image; outside it the image counts as 0, so
+  // those stored pixels contribute inv_j * value each.
   const int c0 = std::max(0, -x0), c1 = std::min(stored.width, cols - x0);
   const int r0 = std::max(0, -y0), r1 = std::min(stored.height, rows - y0);
-  float sum_i = 0.f, sum_j = 0.f;
-  for (const float v : stored.depth_m) sum_j += v;
+  float total = 0.f, overlap_stored = 0.f;
   for (int r = r0; r < r1; ++r) {
     const float* pi = image.data() + static_cast<Eigen::Index>(y0 + r) * cols + x0;
-    for (int c = c0; c < c1; ++c) sum_i += pi[c];
-  }
-  if (sum_i <= 0.f || sum_j <= 0.f) return kNoCorrelation;
-  const float inv_i = n / sum_i, inv_j = n / sum_j;
-  float total = 0.f;
-  for (int r = 0; r < stored.height; ++r) {
     const float* pj = stored.depth_m.data() + r * stored.width;
-    const bool row_in = r >= r0 && r < r1;
-    const float* pi = row_in ? image.data() + static_cast<Eigen::Index>(y0 + r) * cols + x0 : nullptr;
-    for (int c = 0; c < stored.width; ++c) {
-      const float vi = (row_in && c >= c0 && c < c1) ? pi[c] * inv_i : 0.f;
-      total += std::abs(vi - pj[c] * inv_j);
+    float row_total = 0.f, row_stored = 0.f;
+    for (int c = c0; c < c1; ++c) {
+      row_total += std::abs(pi[c] * inv_i - pj[c] * inv_j);
+      row_stored += pj[c];
     }
+    total += row_total;
+    overlap_stored += row_stored;
   }
+  total += inv_j * std::max(0.f, static_cast<float>(stored_sum) - overlap_stored);
   return total / n;
 }
 
+float PatchCorrelationAt(const DepthImage& image, const Patch& stored, int dx, int dy) {
+  const CorrelationFrame frame(image);
+  return PatchCorrelationAt(frame, stored, PatchSum(stored), dx, dy);
+}
+
 Alignment AlignPatch(const DepthImage& image, const Patch& stored, int radius) {
+  const CorrelationFrame frame(image);
+  return AlignPatch(frame, stored, radius);
+}
+
+Alignment AlignPatchCoarseToFine(const DepthImage& image, const Patch& stored, int radius) {
+  const CorrelationFrame frame(image);
+  return AlignPatchCoarseToFine(frame, stored, radius);
+}
+
+Alignment AlignPatch(const CorrelationFrame& frame, const Patch& stored, int radius) {
+  const double stored_sum = PatchSum(stored);
   const int side = 2 * radius + 1;
   float grid[33 * 33];
   Alignment best;
-  best.correlation = PatchCorrelationAt(image, stored, 0, 0);
+  best.correlation = PatchCorrelationAt(frame, stored, stored_sum, 0, 0);
   for (int dy = -radius; dy <= radius; ++dy) {
     for (int dx = -radius; dx <= radius; ++dx) {
-      const float c = (dx == 0 && dy == 0) ? best.correlation : PatchCorrelationAt(image, stored, dx, dy);
+      const float c = (dx == 0 && dy == 0) ? best.correlation : PatchCorrelationAt(frame, stored, stored_sum, dx, dy);
       grid[(dy + radius) * side + dx + radius] = c;
       if (c < best.correlation - 1e-6f) {
         best.dx = dx;
@@ -114,14 +166,15 @@ Alignment AlignPatch(const DepthImage& image, const Patch& stored, int radius) {
   return best;
 }
 
-Alignment AlignPatchCoarseToFine(const DepthImage& image, const Patch& stored, int radius) {
-  if (radius < 2) return AlignPatch(image, stored, radius);
+Alignment AlignPatchCoarseToFine(const CorrelationFrame& frame, const Patch& stored, int radius) {
+  if (radius < 2) return AlignPatch(frame, stored, radius);
+  const double stored_sum = PatchSum(stored);
   const int side = 2 * radius + 1;
   float grid[33 * 33];
   std::fill(grid, grid + side * side, -1.f);
   auto at = [&](int dx, int dy) {
     float& g = grid[(dy + radius) * side + dx + radius];
-    if (g < 0.f) g = PatchCorrelationAt(image, stored, dx, dy);
+    if (g < 0.f) g = PatchCorrelationAt(frame, stored, stored_sum, dx, dy);
     return g;
   };
   Alignment best;

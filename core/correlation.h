@@ -29,9 +29,29 @@ Patch CutPatch(const DepthImage& image, const Window& w);
 inline constexpr float kNoCorrelation = 2.0f;
 float PatchCorrelation(const DepthImage& image, const Patch& stored);
 
+// A frame prepared for many correlations against it: the image and its summed-area table, so
+// each shifted window's normalizer costs O(1). Holds a pointer to the image, which must outlive it.
+class CorrelationFrame {
+ public:
+  CorrelationFrame() = default;
+  explicit CorrelationFrame(const DepthImage& image) { Reset(image); }
+  // Re-targets to `image`, reusing the table's memory.
+  void Reset(const DepthImage& image);
+  // Sum of the image over [x0, x1) x [y0, y1), clipped to the frame.
+  double SumIn(int x0, int y0, int x1, int y1) const;
+  const DepthImage& image() const { return *image_; }
+
+ private:
+  const DepthImage* image_ = nullptr;
+  int cols_ = 0, rows_ = 0;
+  std::vector<double> table_;  // (rows+1) x (cols+1)
+};
+
 // The same with the stored patch shifted by (dx, dy) pixels over `image`; image pixels outside the
 // frame count as background.
 float PatchCorrelationAt(const DepthImage& image, const Patch& stored, int dx, int dy);
+// The same on a prepared frame; `stored_sum` is the sum of stored.depth_m.
+float PatchCorrelationAt(const CorrelationFrame& frame, const Patch& stored, double stored_sum, int dx, int dy);
 
 // The shift within [-radius, radius]^2 with the smallest C (ties prefer the smaller shift).
 struct Alignment {
@@ -42,10 +62,12 @@ struct Alignment {
   float sub_dx = 0, sub_dy = 0;
 };
 Alignment AlignPatch(const DepthImage& image, const Patch& stored, int radius);
+Alignment AlignPatch(const CorrelationFrame& frame, const Patch& stored, int radius);
 
 // A faster search for the same: shifts on a grid of step 2 first, then the 8 neighbours of the
 // best one. About 2.5x fewer evaluations at radius 4; it can miss a minimum narrower than 2 px.
 Alignment AlignPatchCoarseToFine(const DepthImage& image, const Patch& stored, int radius);
+Alignment AlignPatchCoarseToFine(const CorrelationFrame& frame, const Patch& stored, int radius);
 
 }  // namespace headtrack
 

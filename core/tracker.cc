@@ -144,12 +144,13 @@ absl::StatusOr<TrackResult> Tracker::Track(const DepthImage& frame, const Intrin
   };
   Scored scored[256];
   int count = 0;
+  frame_.Reset(work_);
   double best_c = kNoCorrelation;
   for (const Match& m : match.best) {
     if (m.distance > options_.candidate_ratio * best_d + 1e-6) break;
     const Alignment a = options_.coarse_to_fine
-                            ? AlignPatchCoarseToFine(work_, reps[m.representative].patch, options_.align_radius_px)
-                            : AlignPatch(work_, reps[m.representative].patch, options_.align_radius_px);
+                            ? AlignPatchCoarseToFine(frame_, reps[m.representative].patch, options_.align_radius_px)
+                            : AlignPatch(frame_, reps[m.representative].patch, options_.align_radius_px);
     best_c = std::min<double>(best_c, a.correlation);
     const Representative& rep = reps[m.representative];
     Window proposal = Shifted(rep.signature.window, a.dx + (options_.subpixel ? a.sub_dx : 0.f),

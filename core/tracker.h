@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "absl/status/statusor.h"
+#include "core/correlation.h"
 #include "core/model.h"
 #include "core/reduce.h"
 #include "core/segmentation.h"
@@ -113,6 +114,7 @@ class Tracker {
   Segmenter segmenter_;
   std::optional<CameraMapping> mapping_;
   DepthImage work_;
+  CorrelationFrame frame_;
   Signature signature_;
   bool has_previous_ = false;
   Window previous_work_;
