@@ -188,7 +188,8 @@ TEST(Tracker, InterpolatesTheHeadCentreAndOrientationWithTheSameWeights) {
   const double k = M_PI / 180;
   const double yaw = std::atan2(w0 * std::sin(10 * k) + w1 * std::sin(20 * k) + w2 * std::sin(40 * k),
                                 w0 * std::cos(10 * k) + w1 * std::cos(20 * k) + w2 * std::cos(40 * k)) / k;
-  EXPECT_NEAR(r->orientation->yaw_deg, yaw, 1e-6);
+  // C is computed in float, so the weights carry a relative error near 1e-7: 1e-4 degrees.
+  EXPECT_NEAR(r->orientation->yaw_deg, yaw, 1e-4);
 }
 
 TEST(Tracker, NearestOnlyModeReturnsTheNearestRepresentativesWindow) {
