@@ -51,10 +51,11 @@ absl::StatusOr<std::unique_ptr<Client>> Client::Create(const std::string& target
   args.SetMaxSendMessageSize(options.max_message_bytes);
   args.SetServiceConfigJSON(absl::StrCat(R"({"loadBalancingConfig":[{")", options.load_balancing_policy, R"(":{}}]})"));
   // Reconnect to a restarted server about as quickly as the stream's own backoff asks.
-  const int initial_ms = static_cast<int>(std::max<int64_t>(absl::ToInt64Milliseconds(options.reconnect.initial_backoff), 10));
-  const int max_ms = static_cast<int>(std::max<int64_t>(absl::ToInt64Milliseconds(options.reconnect.max_backoff), initial_ms));
+  const int initial_ms =
+      static_cast<int>(std::max<int64_t>(absl::ToInt64Milliseconds(options.reconnect.initial_backoff), 10));
+  const int max_ms =
+      static_cast<int>(std::max<int64_t>(absl::ToInt64Milliseconds(options.reconnect.max_backoff), initial_ms));
   args.SetInt(GRPC_ARG_INITIAL_RECONNECT_BACKOFF_MS, initial_ms);
-  args.SetInt(GRPC_ARG_MIN_RECONNECT_BACKOFF_MS, initial_ms);
   args.SetInt(GRPC_ARG_MAX_RECONNECT_BACKOFF_MS, max_ms);
   std::vector<std::shared_ptr<grpc::Channel>> channels;
   for (const std::string& t : targets) {

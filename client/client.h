@@ -8,13 +8,13 @@
 #ifndef HEADTRACK_CLIENT_CLIENT_H_
 #define HEADTRACK_CLIENT_CLIENT_H_
 
+#include <grpcpp/grpcpp.h>
+
 #include <atomic>
 #include <functional>
 #include <memory>
 #include <string>
 #include <vector>
-
-#include <grpcpp/grpcpp.h>
 
 #include "absl/status/status.h"
 #include "absl/status/statusor.h"

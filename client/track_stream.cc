@@ -43,8 +43,7 @@ struct TrackStream::Call {
 TrackStream::TrackStream(ChannelPicker pick_channel, const ClientOptions& options, ResponseCallback on_response)
     : pick_channel_(std::move(pick_channel)), options_(options), on_response_(std::move(on_response)) {}
 
-absl::StatusOr<std::unique_ptr<TrackStream>> TrackStream::Open(ChannelPicker pick_channel,
-                                                               const ClientOptions& options,
+absl::StatusOr<std::unique_ptr<TrackStream>> TrackStream::Open(ChannelPicker pick_channel, const ClientOptions& options,
                                                                const v1::StreamConfig& config,
                                                                ResponseCallback on_response) {
   if (absl::Status s = options.Validate(); !s.ok()) return s;
@@ -96,9 +95,8 @@ absl::Status TrackStream::Send(v1::Frame frame) {
   {
     absl::MutexLock lock(&mu_);
     const size_t limit = static_cast<size_t>(options_.max_frames_in_flight);
-    auto can_send = [this, limit]() ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_) {
-      return done_ || closing_ || unanswered_.size() < limit;
-    };
+    auto can_send = [this, limit]()
+                        ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_) { return done_ || closing_ || unanswered_.size() < limit; };
     mu_.Await(absl::Condition(&can_send));
     if (done_) return final_.ok() ? absl::FailedPreconditionError("the stream has ended") : final_;
     if (closing_) return absl::FailedPreconditionError("Send() after Close()");
@@ -256,9 +254,10 @@ bool TrackStream::Reconnect(const grpc::Status& why) {
       std::vector<v1::TrackResponse> failed;
       {
         absl::MutexLock lock(&mu_);
-        failed = FailAllLocked(cancelled ? call.status()
-                                         : absl::UnavailableError(absl::StrCat("gave up reconnecting after ", attempt,
-                                                                               " attempts: ", call.status().message())));
+        failed =
+            FailAllLocked(cancelled ? call.status()
+                                    : absl::UnavailableError(absl::StrCat("gave up reconnecting after ", attempt,
+                                                                          " attempts: ", call.status().message())));
       }
       Deliver(std::move(failed));
       return false;
@@ -271,34 +270,35 @@ bool TrackStream::Reconnect(const grpc::Status& why) {
     // Lock order: the new attempt's write_mu, then mu_. The sender takes write_mu only after
     // releasing mu_, so anything it sends from now on queues behind the re-sends, in order.
     {
-    absl::MutexLock write_lock(&(*call)->write_mu);
-    {
-      absl::MutexLock lock(&mu_);
-      // Frames already re-sent once (always the oldest) are answered locally instead.
-      while (!unanswered_.empty() && unanswered_.front().resent) {
-        given_up.push_back(LocalError(unanswered_.front().request->frame(),
-                                      absl::UnavailableError("frame lost: the stream failed again after re-sending it")));
-        unanswered_.pop_front();
+      absl::MutexLock write_lock(&(*call)->write_mu);
+      {
+        absl::MutexLock lock(&mu_);
+        // Frames already re-sent once (always the oldest) are answered locally instead.
+        while (!unanswered_.empty() && unanswered_.front().resent) {
+          given_up.push_back(
+              LocalError(unanswered_.front().request->frame(),
+                         absl::UnavailableError("frame lost: the stream failed again after re-sending it")));
+          unanswered_.pop_front();
+        }
+        for (Pending& p : unanswered_) {
+          p.resent = true;
+          resend.push_back(p);
+        }
+        current = config_;
+        closing = closing_;
+        call_ = *call;
+        ++reconnects_;
       }
-      for (Pending& p : unanswered_) {
-        p.resent = true;
-        resend.push_back(p);
+      const v1::TrackRequest* last_config = nullptr;
+      for (const Pending& p : resend) {
+        if (p.config.get() != last_config) {
+          (*call)->WriteLocked(*p.config);
+          last_config = p.config.get();
+        }
+        (*call)->WriteLocked(*p.request);
       }
-      current = config_;
-      closing = closing_;
-      call_ = *call;
-      ++reconnects_;
-    }
-    const v1::TrackRequest* last_config = nullptr;
-    for (const Pending& p : resend) {
-      if (p.config.get() != last_config) {
-        (*call)->WriteLocked(*p.config);
-        last_config = p.config.get();
-      }
-      (*call)->WriteLocked(*p.request);
-    }
-    if (current.get() != last_config) (*call)->WriteLocked(*current);
-    if (closing) (*call)->WritesDoneLocked();
+      if (current.get() != last_config) (*call)->WriteLocked(*current);
+      if (closing) (*call)->WritesDoneLocked();
     }
     // The given-up answers go out before any answer of the new attempt is read.
     Deliver(std::move(given_up));

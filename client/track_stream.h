@@ -10,12 +10,12 @@
 #ifndef HEADTRACK_CLIENT_TRACK_STREAM_H_
 #define HEADTRACK_CLIENT_TRACK_STREAM_H_
 
+#include <grpcpp/grpcpp.h>
+
 #include <deque>
 #include <functional>
 #include <memory>
 #include <thread>
-
-#include <grpcpp/grpcpp.h>
 
 #include "absl/status/status.h"
 #include "absl/status/statusor.h"

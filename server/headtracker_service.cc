@@ -15,10 +15,14 @@ const grpc::Status kDraining(grpc::StatusCode::UNAVAILABLE, "the server is shutt
 
 v1::ModelState ToProto(ModelState s) {
   switch (s) {
-    case ModelState::kLoading: return v1::MODEL_STATE_LOADING;
-    case ModelState::kAvailable: return v1::MODEL_STATE_AVAILABLE;
-    case ModelState::kFailed: return v1::MODEL_STATE_FAILED;
-    case ModelState::kUnloading: return v1::MODEL_STATE_UNLOADING;
+    case ModelState::kLoading:
+      return v1::MODEL_STATE_LOADING;
+    case ModelState::kAvailable:
+      return v1::MODEL_STATE_AVAILABLE;
+    case ModelState::kFailed:
+      return v1::MODEL_STATE_FAILED;
+    case ModelState::kUnloading:
+      return v1::MODEL_STATE_UNLOADING;
   }
   return v1::MODEL_STATE_UNSPECIFIED;
 }

@@ -6,9 +6,9 @@
 #ifndef HEADTRACK_SERVER_HEADTRACKER_SERVICE_H_
 #define HEADTRACK_SERVER_HEADTRACKER_SERVICE_H_
 
-#include <cstdint>
-
 #include <grpcpp/grpcpp.h>
+
+#include <cstdint>
 
 #include "proto/headtrack.grpc.pb.h"
 #include "server/background_loader.h"

@@ -1,5 +1,6 @@
 // headtrackd: the head-tracking server. Prints one "headtrackd ready ..." line with the bound
 // addresses once a model serves, and drains gracefully on SIGTERM or SIGINT.
+#include <grpcpp/ext/proto_server_reflection_plugin.h>
 #include <signal.h>
 
 #include <cstdio>
@@ -7,8 +8,6 @@
 #include <map>
 #include <string>
 #include <vector>
-
-#include <grpcpp/ext/proto_server_reflection_plugin.h>
 
 #include "absl/strings/numbers.h"
 #include "absl/strings/str_cat.h"
@@ -46,8 +45,8 @@ int UsageError(const std::string& message) {
 
 int main(int argc, char** argv) {
   const std::vector<std::string> value_flags = {
-      "grpc-address",      "metrics-address",    "model-repository",      "data-root",    "poll-interval-ms",
-      "max-message-bytes", "drain-timeout-s",    "max-connection-age-ms", "max-versions", "training-threads"};
+      "grpc-address",      "metrics-address", "model-repository",      "data-root",    "poll-interval-ms",
+      "max-message-bytes", "drain-timeout-s", "max-connection-age-ms", "max-versions", "training-threads"};
   std::map<std::string, std::string> flags;
   for (int i = 1; i < argc; ++i) {
     std::string arg = argv[i];
@@ -87,12 +86,12 @@ int main(int argc, char** argv) {
   if (flags.count("drain-timeout-s") > 0 && !absl::SimpleAtod(flags["drain-timeout-s"], &options.drain_timeout_s)) {
     return UsageError("--drain-timeout-s needs a number");
   }
-  for (const auto& [name, field] : std::vector<std::pair<std::string, int*>>{
-           {"poll-interval-ms", &options.poll_interval_ms},
-           {"max-message-bytes", &options.max_message_bytes},
-           {"max-connection-age-ms", &options.max_connection_age_ms},
-           {"max-versions", &options.max_versions},
-           {"training-threads", &options.training_threads}}) {
+  for (const auto& [name, field] :
+       std::vector<std::pair<std::string, int*>>{{"poll-interval-ms", &options.poll_interval_ms},
+                                                 {"max-message-bytes", &options.max_message_bytes},
+                                                 {"max-connection-age-ms", &options.max_connection_age_ms},
+                                                 {"max-versions", &options.max_versions},
+                                                 {"training-threads", &options.training_threads}}) {
     if (!get_int(name, field)) return UsageError(absl::StrCat("--", name, " needs an integer"));
   }
 

@@ -1,14 +1,14 @@
 #include "server/metrics.h"
 
-#include <exception>
-#include <set>
-
 #include <prometheus/counter.h>
 #include <prometheus/exposer.h>
 #include <prometheus/gauge.h>
 #include <prometheus/histogram.h>
 #include <prometheus/registry.h>
 #include <prometheus/text_serializer.h>
+
+#include <exception>
+#include <set>
 
 #include "absl/strings/str_cat.h"
 #include "server/status_util.h"
@@ -32,9 +32,12 @@ const prometheus::Histogram::BucketBoundaries& TrainingBuckets() {
 int StatusIndex(bool error, TrackStatus status) {
   if (error) return 3;
   switch (status) {
-    case TrackStatus::kTracking: return 0;
-    case TrackStatus::kLost: return 1;
-    case TrackStatus::kNoPerson: return 2;
+    case TrackStatus::kTracking:
+      return 0;
+    case TrackStatus::kLost:
+      return 1;
+    case TrackStatus::kNoPerson:
+      return 2;
   }
   return 3;
 }
@@ -43,14 +46,22 @@ int StatusIndex(bool error, TrackStatus status) {
 
 const char* RpcMethodName(RpcMethod method) {
   switch (method) {
-    case RpcMethod::kTrack: return "Track";
-    case RpcMethod::kTrackFrame: return "TrackFrame";
-    case RpcMethod::kTrain: return "Train";
-    case RpcMethod::kListModels: return "ListModels";
-    case RpcMethod::kGetModel: return "GetModel";
-    case RpcMethod::kLoadModel: return "LoadModel";
-    case RpcMethod::kUnloadModel: return "UnloadModel";
-    case RpcMethod::kEcho: return "Echo";
+    case RpcMethod::kTrack:
+      return "Track";
+    case RpcMethod::kTrackFrame:
+      return "TrackFrame";
+    case RpcMethod::kTrain:
+      return "Train";
+    case RpcMethod::kListModels:
+      return "ListModels";
+    case RpcMethod::kGetModel:
+      return "GetModel";
+    case RpcMethod::kLoadModel:
+      return "LoadModel";
+    case RpcMethod::kUnloadModel:
+      return "UnloadModel";
+    case RpcMethod::kEcho:
+      return "Echo";
   }
   return "unknown";
 }
@@ -88,7 +99,7 @@ absl::StatusOr<std::unique_ptr<Metrics>> Metrics::Create(const std::string& addr
                               .Add({});
     auto& loads = prometheus::BuildCounter()
                       .Name("headtrack_model_loads_total")
-                      .Help("Model version loads by outcome.")
+                      .Help("Model versions read from the repository, by outcome.")
                       .Register(r);
     m->loads_ok_ = &loads.Add({{"outcome", "ok"}});
     m->loads_failed_ = &loads.Add({{"outcome", "failed"}});
@@ -126,8 +137,7 @@ absl::StatusOr<std::unique_ptr<Metrics>> Metrics::Create(const std::string& addr
   return m;
 }
 
-void Metrics::ObserveFrame(bool error, TrackStatus status, double decode_us, const StageTimes& times,
-                           double total_us) {
+void Metrics::ObserveFrame(bool error, TrackStatus status, double decode_us, const StageTimes& times, double total_us) {
   frames_[StatusIndex(error, status)]->Increment();
   frame_latency_[0]->Observe(decode_us * 1e-6);
   if (!error) {

@@ -5,6 +5,8 @@
 #ifndef HEADTRACK_SERVER_METRICS_H_
 #define HEADTRACK_SERVER_METRICS_H_
 
+#include <grpcpp/support/status.h>
+
 #include <array>
 #include <cstdint>
 #include <map>
@@ -12,8 +14,6 @@
 #include <string>
 #include <utility>
 #include <vector>
-
-#include <grpcpp/support/status.h>
 
 #include "absl/status/statusor.h"
 #include "absl/synchronization/mutex.h"
@@ -47,8 +47,7 @@ class Metrics {
   const std::string& bound_address() const { return bound_address_; }
 
   // One answered frame. `error` frames count under status="error".
-  void ObserveFrame(bool error, TrackStatus status, double decode_us, const StageTimes& times,
-                    double total_us);
+  void ObserveFrame(bool error, TrackStatus status, double decode_us, const StageTimes& times, double total_us);
   void CountRpc(RpcMethod method, grpc::StatusCode code);
   void AddReceivedBytes(int64_t bytes);
   void CountModelLoad(bool ok);

@@ -45,16 +45,19 @@ absl::Status FsyncDir(const std::string& dir) {
 
 const char* ModelStateName(ModelState state) {
   switch (state) {
-    case ModelState::kLoading: return "LOADING";
-    case ModelState::kAvailable: return "AVAILABLE";
-    case ModelState::kFailed: return "FAILED";
-    case ModelState::kUnloading: return "UNLOADING";
+    case ModelState::kLoading:
+      return "LOADING";
+    case ModelState::kAvailable:
+      return "AVAILABLE";
+    case ModelState::kFailed:
+      return "FAILED";
+    case ModelState::kUnloading:
+      return "UNLOADING";
   }
   return "UNKNOWN";
 }
 
-absl::StatusOr<std::unique_ptr<ModelRepository>> ModelRepository::Create(RepositoryOptions options,
-                                                                           Metrics* metrics) {
+absl::StatusOr<std::unique_ptr<ModelRepository>> ModelRepository::Create(RepositoryOptions options, Metrics* metrics) {
   if (options.max_versions < 0) return absl::InvalidArgumentError("max_versions must be >= 0");
   if (!options.root.empty()) HT_RETURN_IF_ERROR(MakeDirs(options.root));
   return std::unique_ptr<ModelRepository>(new ModelRepository(std::move(options), metrics));

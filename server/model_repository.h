@@ -100,10 +100,10 @@ class ModelRepository {
  private:
   struct Version {
     ModelState state = ModelState::kLoading;
-    std::shared_ptr<const Model> model;      // kAvailable
-    std::weak_ptr<const Model> retiring;     // kUnloading: still used by frames in flight
-    std::string error;                       // kFailed
-    std::string file_stamp;                  // size and mtime of the file last loaded
+    std::shared_ptr<const Model> model;   // kAvailable
+    std::weak_ptr<const Model> retiring;  // kUnloading: still used by frames in flight
+    std::string error;                    // kFailed
+    std::string file_stamp;               // size and mtime of the file last loaded
     bool from_disk = false;
   };
   struct Entry {

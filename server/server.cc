@@ -1,11 +1,11 @@
 #include "server/server.h"
 
+#include <grpcpp/health_check_service_interface.h>
+
 #include <algorithm>
 #include <chrono>
 #include <map>
 #include <utility>
-
-#include <grpcpp/health_check_service_interface.h>
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_join.h"
@@ -37,7 +37,8 @@ absl::Status ServerOptions::Validate() const {
     return absl::InvalidArgumentError(absl::StrCat("--grpc-address must be HOST:PORT, got \"", grpc_address, "\""));
   }
   if (!metrics_address.empty() && metrics_address.rfind(':') == std::string::npos) {
-    return absl::InvalidArgumentError(absl::StrCat("--metrics-address must be HOST:PORT, got \"", metrics_address, "\""));
+    return absl::InvalidArgumentError(
+        absl::StrCat("--metrics-address must be HOST:PORT, got \"", metrics_address, "\""));
   }
   if (max_message_bytes < 1024) return absl::InvalidArgumentError("--max-message-bytes must be at least 1024");
   if (!(drain_timeout_s >= 0)) return absl::InvalidArgumentError("--drain-timeout-s must be >= 0");
@@ -63,10 +64,10 @@ absl::StatusOr<std::unique_ptr<HeadtrackServer>> HeadtrackServer::Start(ServerOp
   s->runner_ = std::make_unique<TrainingRunner>(training, s->repository_.get(), s->metrics_.get());
   s->drain_ = std::make_unique<DrainRegistry>();
   // Polling starts once the server is built (below); the loader also runs LoadModel/UnloadModel.
-  s->loader_ = std::make_unique<BackgroundLoader>(
-      s->repository_.get(), options.model_repository.empty() || options.poll_interval_ms <= 0
-                                ? absl::ZeroDuration()
-                                : absl::Milliseconds(options.poll_interval_ms));
+  s->loader_ = std::make_unique<BackgroundLoader>(s->repository_.get(),
+                                                  options.model_repository.empty() || options.poll_interval_ms <= 0
+                                                      ? absl::ZeroDuration()
+                                                      : absl::Milliseconds(options.poll_interval_ms));
   ServiceDeps deps;
   deps.repository = s->repository_.get();
   deps.metrics = s->metrics_.get();
@@ -85,8 +86,7 @@ absl::StatusOr<std::unique_ptr<HeadtrackServer>> HeadtrackServer::Start(ServerOp
   if (options.max_connection_age_ms > 0) {
     builder.AddChannelArgument(GRPC_ARG_MAX_CONNECTION_AGE_MS, options.max_connection_age_ms);
     // Streams on an aged connection get the drain deadline to finish before it is closed.
-    builder.AddChannelArgument(GRPC_ARG_MAX_CONNECTION_AGE_GRACE_MS,
-                               static_cast<int>(options.drain_timeout_s * 1000));
+    builder.AddChannelArgument(GRPC_ARG_MAX_CONNECTION_AGE_GRACE_MS, static_cast<int>(options.drain_timeout_s * 1000));
   }
   builder.RegisterService(s->service_.get());
   builder.RegisterService(s->bench_.get());
@@ -188,9 +188,8 @@ void HeadtrackServer::Shutdown() {
     server_->GetHealthCheckService()->Shutdown();
     drain_->DrainAll();
     runner_->CancelAll();
-    const auto deadline =
-        std::chrono::system_clock::now() +
-        std::chrono::milliseconds(static_cast<int64_t>(options_.drain_timeout_s * 1000));
+    const auto deadline = std::chrono::system_clock::now() +
+                          std::chrono::milliseconds(static_cast<int64_t>(options_.drain_timeout_s * 1000));
     server_->Shutdown(deadline);
   }
   loader_->Stop();

@@ -6,11 +6,11 @@
 #ifndef HEADTRACK_SERVER_SERVER_H_
 #define HEADTRACK_SERVER_SERVER_H_
 
+#include <grpcpp/grpcpp.h>
+
 #include <cstdint>
 #include <memory>
 #include <string>
-
-#include <grpcpp/grpcpp.h>
 
 #include "absl/status/status.h"
 #include "absl/status/statusor.h"

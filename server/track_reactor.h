@@ -1,17 +1,19 @@
 // The reactor of one Track stream: reads requests, answers each frame in order, and writes the
 // responses with at most one read and one write outstanding and a small bounded outbound queue.
-// Decision: frames are tracked inline in OnReadDone. A 64x64 frame takes tens of microseconds
-// (decode, reduce, scan), less than handing it to another thread and back would cost, and with
-// one read outstanding a stream's work is naturally serialized; nothing in it blocks or sleeps.
+// Decision: frames are tracked inline in OnReadDone. A 64x64 frame costs about 0.2 ms of CPU in
+// all (PNG decode ~80 us, segmentation and correlation ~60 us each, the scan ~6 us), pure
+// computation that never waits; a worker pool would add two thread hops per frame and the same CPU
+// on a 2-core machine. With one read outstanding a stream's work is naturally serialized. Move
+// decoding to a pool if large (e.g. 640x480 PNG) frames become common.
 // Thread safety: gRPC may run OnReadDone and OnWriteDone concurrently; shared state is under mu_.
 // The reactor deletes itself in OnDone().
 // Errors: per-frame failures are answered in-band; the stream ends with UNAVAILABLE on drain.
 #ifndef HEADTRACK_SERVER_TRACK_REACTOR_H_
 #define HEADTRACK_SERVER_TRACK_REACTOR_H_
 
-#include <deque>
-
 #include <grpcpp/grpcpp.h>
+
+#include <deque>
 
 #include "absl/synchronization/mutex.h"
 #include "proto/headtrack.pb.h"
@@ -45,7 +47,7 @@ class TrackReactor : public grpc::ServerBidiReactor<v1::TrackRequest, v1::TrackR
   Metrics* const metrics_;
   DrainRegistry* const drain_;
   bool registered_ = false;
-  TrackSession session_;    // touched only by OnReadDone (one read outstanding)
+  TrackSession session_;  // touched only by OnReadDone (one read outstanding)
   v1::TrackRequest request_;
 
   absl::Mutex mu_;

@@ -17,9 +17,12 @@ double MicrosSince(std::chrono::steady_clock::time_point start) {
 
 v1::TrackStatus ToProto(TrackStatus s) {
   switch (s) {
-    case TrackStatus::kTracking: return v1::TRACK_STATUS_TRACKING;
-    case TrackStatus::kLost: return v1::TRACK_STATUS_LOST;
-    case TrackStatus::kNoPerson: return v1::TRACK_STATUS_NO_PERSON;
+    case TrackStatus::kTracking:
+      return v1::TRACK_STATUS_TRACKING;
+    case TrackStatus::kLost:
+      return v1::TRACK_STATUS_LOST;
+    case TrackStatus::kNoPerson:
+      return v1::TRACK_STATUS_NO_PERSON;
   }
   return v1::TRACK_STATUS_UNSPECIFIED;
 }

@@ -8,11 +8,11 @@
 #ifndef HEADTRACK_SERVER_TRAIN_REACTOR_H_
 #define HEADTRACK_SERVER_TRAIN_REACTOR_H_
 
+#include <grpcpp/grpcpp.h>
+
 #include <cstdint>
 #include <memory>
 #include <optional>
-
-#include <grpcpp/grpcpp.h>
 
 #include "absl/synchronization/mutex.h"
 #include "proto/headtrack.pb.h"

@@ -65,9 +65,8 @@ bool IsSequenceFilePath(const std::string& path) {
   if (path == "sequence.json" || path == "labels.csv") return true;
   if (!absl::StartsWith(path, "depth/") || !absl::EndsWith(path, ".png")) return false;
   const std::string digits = path.substr(6, path.size() - 10);
-  return !digits.empty() && std::all_of(digits.begin(), digits.end(), [](char c) {
-    return absl::ascii_isdigit(static_cast<unsigned char>(c));
-  });
+  return !digits.empty() && std::all_of(digits.begin(), digits.end(),
+                                        [](char c) { return absl::ascii_isdigit(static_cast<unsigned char>(c)); });
 }
 
 TrainingRunner::TrainingRunner(TrainingRunnerOptions options, ModelRepository* repository, Metrics* metrics)
@@ -116,12 +115,13 @@ void TrainingRunner::Loop() {
       running_ = job;
     }
     const auto start = std::chrono::steady_clock::now();
-    absl::StatusOr<v1::TrainSummary> result =
-        job->cancel ? absl::CancelledError("training was cancelled") : Run(*job);
+    absl::StatusOr<v1::TrainSummary> result = job->cancel ? absl::CancelledError("training was cancelled") : Run(*job);
     if (!result.ok() && job->cancel) result = absl::CancelledError("training was cancelled");
     const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     if (metrics_ != nullptr) {
-      metrics_->ObserveTrainingRun(result.ok() ? "ok" : absl::IsCancelled(result.status()) ? "cancelled" : "failed",
+      metrics_->ObserveTrainingRun(result.ok()                          ? "ok"
+                                   : absl::IsCancelled(result.status()) ? "cancelled"
+                                                                        : "failed",
                                    seconds);
     }
     {
@@ -153,7 +153,8 @@ absl::StatusOr<v1::TrainSummary> TrainingRunner::Run(TrainJob& job) {
   }
   for (const std::string& rel : config.data_root_sequences()) {
     if (!IsContainedRelativePath(rel)) {
-      return absl::InvalidArgumentError(absl::StrCat("sequence \"", rel, "\" must be a relative path inside the data root"));
+      return absl::InvalidArgumentError(
+          absl::StrCat("sequence \"", rel, "\" must be a relative path inside the data root"));
     }
     const std::string dir = JoinPath(options_.data_root, rel);
     if (!IsDirectory(dir)) return absl::NotFoundError(absl::StrCat("the data root has no sequence \"", rel, "\""));

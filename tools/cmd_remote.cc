@@ -27,9 +27,15 @@ absl::StatusOr<TrackResult> ToTrackResult(const v1::TrackResponse& r) {
   out.frame = static_cast<int>(r.frame_id());
   out.confidence = r.confidence();
   switch (r.status()) {
-    case v1::TRACK_STATUS_TRACKING: out.status = TrackStatus::kTracking; break;
-    case v1::TRACK_STATUS_LOST: out.status = TrackStatus::kLost; break;
-    default: out.status = TrackStatus::kNoPerson; break;
+    case v1::TRACK_STATUS_TRACKING:
+      out.status = TrackStatus::kTracking;
+      break;
+    case v1::TRACK_STATUS_LOST:
+      out.status = TrackStatus::kLost;
+      break;
+    default:
+      out.status = TrackStatus::kNoPerson;
+      break;
   }
   if (out.status == TrackStatus::kTracking) {
     out.window = Window{r.window().x0_px(), r.window().y0_px(), r.window().x1_px(), r.window().y1_px()};
@@ -43,11 +49,16 @@ absl::StatusOr<TrackResult> ToTrackResult(const v1::TrackResponse& r) {
 
 const char* StateName(v1::ModelState s) {
   switch (s) {
-    case v1::MODEL_STATE_LOADING: return "LOADING";
-    case v1::MODEL_STATE_AVAILABLE: return "AVAILABLE";
-    case v1::MODEL_STATE_FAILED: return "FAILED";
-    case v1::MODEL_STATE_UNLOADING: return "UNLOADING";
-    default: return "UNKNOWN";
+    case v1::MODEL_STATE_LOADING:
+      return "LOADING";
+    case v1::MODEL_STATE_AVAILABLE:
+      return "AVAILABLE";
+    case v1::MODEL_STATE_FAILED:
+      return "FAILED";
+    case v1::MODEL_STATE_UNLOADING:
+      return "UNLOADING";
+    default:
+      return "UNKNOWN";
   }
 }
 
@@ -63,7 +74,8 @@ void PrintStatus(const v1::ModelStatus& m) {
 
 int RunRemoteTrack(const FlagParser& flags) {
   if (flags.Has("mode") && flags.Get("mode") != "full") {
-    return Fail("track", absl::InvalidArgumentError("--mode is not available with --server (the server tracks in full mode)"));
+    return Fail("track",
+                absl::InvalidArgumentError("--mode is not available with --server (the server tracks in full mode)"));
   }
   auto reader = SequenceReader::Open(flags.positionals()[0]);
   if (!reader.ok()) return Fail("track", reader.status());
@@ -116,8 +128,8 @@ int RunRemoteTrack(const FlagParser& flags) {
     results.push_back(*result);
   }
   if (auto s = WriteFileAtomically(flags.Get("out"), FormatResultsCsv(results)); !s.ok()) return Fail("track", s);
-  std::printf("tracked %d frames on %s: %d tracking, %d lost or no person -> %s\n", total,
-              flags.Get("server").c_str(), tracking, total - tracking, flags.Get("out").c_str());
+  std::printf("tracked %d frames on %s: %d tracking, %d lost or no person -> %s\n", total, flags.Get("server").c_str(),
+              tracking, total - tracking, flags.Get("out").c_str());
   return 0;
 }
 
@@ -133,8 +145,8 @@ int RunRemoteTrain(const FlagParser& flags) {
   auto minm = flags.GetInt("min-members", 0);
   auto threads = flags.GetInt("threads", 0);
   auto seed = flags.GetInt("seed", 0);
-  for (const absl::Status& s : {size.status(), grid.status(), bin.status(), minm.status(), threads.status(),
-                                seed.status()}) {
+  for (const absl::Status& s :
+       {size.status(), grid.status(), bin.status(), minm.status(), threads.status(), seed.status()}) {
     if (!s.ok()) return Fail("train", s);
   }
   config.set_working_width_px(size->first);
@@ -158,14 +170,14 @@ int RunRemoteTrain(const FlagParser& flags) {
   });
   progress.Finish();
   if (!summary.ok()) return Fail("train", summary.status());
-  std::printf("trained %s version %lld on %s\n  frames %lld (head visible %lld) from %lld sequences [%s]\n"
-              "  location buckets %lld\n  representatives %lld (of which no-head %lld)\n  time %.2f s\n",
-              summary->model_name().c_str(), static_cast<long long>(summary->model_version()),
-              flags.Get("server").c_str(), static_cast<long long>(summary->frames()),
-              static_cast<long long>(summary->visible_frames()), static_cast<long long>(summary->sequences()),
-              summary->subjects().c_str(), static_cast<long long>(summary->location_buckets()),
-              static_cast<long long>(summary->representatives()),
-              static_cast<long long>(summary->negative_representatives()), summary->train_seconds());
+  std::printf(
+      "trained %s version %lld on %s\n  frames %lld (head visible %lld) from %lld sequences [%s]\n"
+      "  location buckets %lld\n  representatives %lld (of which no-head %lld)\n  time %.2f s\n",
+      summary->model_name().c_str(), static_cast<long long>(summary->model_version()), flags.Get("server").c_str(),
+      static_cast<long long>(summary->frames()), static_cast<long long>(summary->visible_frames()),
+      static_cast<long long>(summary->sequences()), summary->subjects().c_str(),
+      static_cast<long long>(summary->location_buckets()), static_cast<long long>(summary->representatives()),
+      static_cast<long long>(summary->negative_representatives()), summary->train_seconds());
   return 0;
 }
 
@@ -188,14 +200,15 @@ int RunRemoteModels(const FlagParser& flags) {
   if (action == "get") {
     auto m = (*client)->GetModel(name, *version);
     if (!m.ok()) return Fail("models", m.status());
-    std::printf("%s version %lld: %s\n  working %dx%d, %lld representatives (%lld no-head), orientation %s, %lld bytes\n"
-                "  trained on %lld frames of %lld sequences [%s] in %.2f s\n%s\n",
-                m->name().c_str(), static_cast<long long>(m->version()), StateName(m->state()),
-                m->working_width_px(), m->working_height_px(), static_cast<long long>(m->representatives()),
-                static_cast<long long>(m->negative_representatives()), m->has_orientation() ? "yes" : "no",
-                static_cast<long long>(m->memory_bytes()), static_cast<long long>(m->training().frames()),
-                static_cast<long long>(m->training().sequences()), m->training().subjects().c_str(),
-                m->training().train_seconds(), m->description().c_str());
+    std::printf(
+        "%s version %lld: %s\n  working %dx%d, %lld representatives (%lld no-head), orientation %s, %lld bytes\n"
+        "  trained on %lld frames of %lld sequences [%s] in %.2f s\n%s\n",
+        m->name().c_str(), static_cast<long long>(m->version()), StateName(m->state()), m->working_width_px(),
+        m->working_height_px(), static_cast<long long>(m->representatives()),
+        static_cast<long long>(m->negative_representatives()), m->has_orientation() ? "yes" : "no",
+        static_cast<long long>(m->memory_bytes()), static_cast<long long>(m->training().frames()),
+        static_cast<long long>(m->training().sequences()), m->training().subjects().c_str(),
+        m->training().train_seconds(), m->description().c_str());
     return 0;
   }
   if (action == "load" || action == "unload") {

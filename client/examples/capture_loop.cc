@@ -41,9 +41,12 @@ int main(int argc, char** argv) {
   int frames = 90;
   for (int i = 1; i + 1 < argc; i += 2) {
     const std::string flag = argv[i], value = argv[i + 1];
-    if (flag == "--server") server = value;
-    else if (flag == "--model") model = value;
-    else if (flag == "--frames" && absl::SimpleAtoi(value, &frames)) continue;
+    if (flag == "--server")
+      server = value;
+    else if (flag == "--model")
+      model = value;
+    else if (flag == "--frames" && absl::SimpleAtoi(value, &frames))
+      continue;
     else {
       std::fprintf(stderr, "usage: %s --server HOST:PORT [--frames N] [--model NAME]\n", argv[0]);
       return 2;

@@ -37,12 +37,14 @@ std::vector<std::string> Crossings(const std::string& folder, const std::vector<
 TEST(LayeringTest, CoreIncludesNoServiceLayer) {
   const std::vector<std::string> crossings =
       Crossings("core", {"grpc", "google/protobuf", "prometheus", "\"proto/", "\"server/", "\"client/", ".pb.h"});
-  EXPECT_TRUE(crossings.empty()) << absl::StrCat(crossings.size(), " crossings, first: ", crossings.empty() ? "" : crossings[0]);
+  EXPECT_TRUE(crossings.empty()) << absl::StrCat(crossings.size(),
+                                                 " crossings, first: ", crossings.empty() ? "" : crossings[0]);
 }
 
 TEST(LayeringTest, ClientIncludesNeitherCoreNorServer) {
   const std::vector<std::string> crossings = Crossings("client", {"\"core/", "\"server/", "prometheus"});
-  EXPECT_TRUE(crossings.empty()) << absl::StrCat(crossings.size(), " crossings, first: ", crossings.empty() ? "" : crossings[0]);
+  EXPECT_TRUE(crossings.empty()) << absl::StrCat(crossings.size(),
+                                                 " crossings, first: ", crossings.empty() ? "" : crossings[0]);
 }
 
 TEST(LayeringTest, TheCheckSeesIncludesAtAll) {

@@ -1,13 +1,12 @@
 // Operating the service: health, metrics, model management, the headtrackd binary (ready line,
 // reflection, SIGTERM drain), the CLI against it, and reconnection across a server restart.
+#include <grpcpp/grpcpp.h>
 #include <signal.h>
 
 #include <atomic>
 #include <set>
 #include <thread>
 #include <vector>
-
-#include <grpcpp/grpcpp.h>
 
 #include "absl/strings/match.h"
 #include "absl/strings/str_cat.h"
@@ -249,8 +248,8 @@ TEST(OperationsTest, BareHeadtrackdServesTheEmbeddedModelAnswersReflectionAndDra
   EXPECT_TRUE(absl::StrContains(models->output, "version 1  AVAILABLE")) << models->output;
   ScratchDir dir;
   ASSERT_TRUE(SaveSequence(QuickSequences()[0], dir.Sub("seq")).ok());
-  auto tracked = RunCommand({bin + "/headtrack", "track", "--server", address, "--out", dir.Sub("out.csv"),
-                             dir.Sub("seq")}, "");
+  auto tracked =
+      RunCommand({bin + "/headtrack", "track", "--server", address, "--out", dir.Sub("out.csv"), dir.Sub("seq")}, "");
   ASSERT_TRUE(tracked.ok());
   EXPECT_EQ(tracked->exit_code, 0) << tracked->output;
   auto csv = ReadFileToString(dir.Sub("out.csv"));
@@ -289,8 +288,7 @@ TEST(OperationsTest, ADrainingServerRefusesNewStreamsWithUnavailable) {
   quick.reconnect.enabled = false;
   auto c = client::Client::Create(address, quick);
   ASSERT_TRUE(c.ok());
-  EXPECT_EQ((*c)->OpenTrackStream(ConfigFor(QuickSequences()[0], "m")).status().code(),
-            absl::StatusCode::kUnavailable);
+  EXPECT_EQ((*c)->OpenTrackStream(ConfigFor(QuickSequences()[0], "m")).status().code(), absl::StatusCode::kUnavailable);
   EXPECT_EQ((*c)->ListModels().status().code(), absl::StatusCode::kUnavailable);
 }
 
