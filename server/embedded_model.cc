@@ -9,12 +9,16 @@
 
 namespace headtrack::server {
 
-absl::StatusOr<std::shared_ptr<const Model>> TrainEmbeddedModel(int threads) {
+absl::StatusOr<std::shared_ptr<const Model>> TrainEmbeddedModel(int threads, const std::string& preset) {
   threads = std::max(threads, 1);
-  HT_ASSIGN_OR_RETURN(const std::vector<sim::SequenceSpec> specs, sim::PresetSpecs(kEmbeddedPreset, kEmbeddedSeed));
+  if (preset != "paper" && preset != "quick") {
+    return absl::InvalidArgumentError("the embedded model preset must be paper or quick, got '" + preset + "'");
+  }
+  HT_ASSIGN_OR_RETURN(const std::vector<sim::SequenceSpec> specs, sim::PresetSpecs(preset, kEmbeddedSeed));
   std::vector<LabelledSequence> sequences;
   sequences.reserve(specs.size());
   for (const sim::SequenceSpec& spec : specs) {
+    if (preset == "paper" && (spec.subject == "s07" || spec.subject == "s08")) continue;
     HT_ASSIGN_OR_RETURN(sim::SimulatedSequence simulated, sim::Simulate(spec, threads));
     sequences.push_back(std::move(simulated.seq));
   }

@@ -1,5 +1,7 @@
-// The built-in "default" model that a bare headtrackd serves: trained at startup from the
-// simulator's "quick" preset with fixed seeds, so every start serves the same model.
+// The built-in "default" model that a bare headtrackd serves: trained at startup from a simulator
+// preset with fixed seeds, so every start serves the same model. "paper" (the default) learns the
+// paper preset's movies of subjects s01 to s06, about 1,800 frames in a few seconds, and leaves s07
+// and s08 unseen for demonstrations; "quick" learns 3 short movies in well under a second.
 // Thread safety: reentrant; blocks for the training time (a few seconds), so call it off the
 // serving threads.
 // Errors: the simulator's and trainer's errors, unchanged.
@@ -7,6 +9,7 @@
 #define HEADTRACK_SERVER_EMBEDDED_MODEL_H_
 
 #include <memory>
+#include <string>
 
 #include "absl/status/statusor.h"
 #include "core/model.h"
@@ -14,11 +17,12 @@
 namespace headtrack::server {
 
 inline constexpr char kEmbeddedModelName[] = "default";
-inline constexpr char kEmbeddedPreset[] = "quick";
+inline constexpr char kEmbeddedPreset[] = "paper";
 inline constexpr uint64_t kEmbeddedSeed = 1;
 
 // `threads` simulator and trainer threads (>= 1); the result does not depend on it.
-absl::StatusOr<std::shared_ptr<const Model>> TrainEmbeddedModel(int threads);
+// InvalidArgument for a preset other than "paper" or "quick".
+absl::StatusOr<std::shared_ptr<const Model>> TrainEmbeddedModel(int threads, const std::string& preset = kEmbeddedPreset);
 
 }  // namespace headtrack::server
 

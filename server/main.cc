@@ -32,6 +32,8 @@ flags:
   --max-connection-age-ms N     close connections after N ms so clients re-resolve (default 0: never)
   --max-versions N              versions of each model kept loaded (default 3; 0: all)
   --training-threads N          trainer threads (default 1)
+  --embedded-preset P           simulator preset of the built-in default model: paper (default,
+                                subjects s01-s06, a few seconds) or quick (under a second)
 
 Once serving it prints one line:
   headtrackd ready grpc=HOST:PORT metrics=HOST:PORT|off models=NAME:VERSION,...|none)";
@@ -46,7 +48,8 @@ int UsageError(const std::string& message) {
 int main(int argc, char** argv) {
   const std::vector<std::string> value_flags = {
       "grpc-address",      "metrics-address", "model-repository",      "data-root",    "poll-interval-ms",
-      "max-message-bytes", "drain-timeout-s", "max-connection-age-ms", "max-versions", "training-threads"};
+      "max-message-bytes", "drain-timeout-s", "max-connection-age-ms", "max-versions", "training-threads",
+      "embedded-preset"};
   std::map<std::string, std::string> flags;
   for (int i = 1; i < argc; ++i) {
     std::string arg = argv[i];
@@ -83,6 +86,7 @@ int main(int argc, char** argv) {
   }
   if (flags.count("model-repository") > 0) options.model_repository = flags["model-repository"];
   if (flags.count("data-root") > 0) options.data_root = flags["data-root"];
+  if (flags.count("embedded-preset") > 0) options.embedded_preset = flags["embedded-preset"];
   if (flags.count("drain-timeout-s") > 0 && !absl::SimpleAtod(flags["drain-timeout-s"], &options.drain_timeout_s)) {
     return UsageError("--drain-timeout-s needs a number");
   }

@@ -106,7 +106,7 @@ absl::StatusOr<std::unique_ptr<HeadtrackServer>> HeadtrackServer::Start(ServerOp
     s->loader_->Post([self](bool run) {
       absl::Status status = absl::UnavailableError("the server shut down before the default model was trained");
       if (run) {
-        absl::StatusOr<std::shared_ptr<const Model>> model = TrainEmbeddedModel(self->options_.training_threads);
+        absl::StatusOr<std::shared_ptr<const Model>> model = TrainEmbeddedModel(std::max(2, self->options_.training_threads), self->options_.embedded_preset);
         status = model.status();
         if (model.ok()) status = self->repository_->Publish(kEmbeddedModelName, *model).status();
       }

@@ -51,6 +51,8 @@ struct ServerOptions {
   int max_versions = 3;
   // Trainer (and embedded simulator) threads.
   int training_threads = 1;
+  // Simulator preset of the embedded default model (see embedded_model.h): "paper" or "quick".
+  std::string embedded_preset = "paper";
   // Largest total upload of one Train call.
   int64_t max_upload_bytes = int64_t{1} << 30;
 
