@@ -297,10 +297,37 @@ SegmentationResult Segmenter::Keep(DepthImage* image, const std::vector<uint8_t>
 }
 
 SegmentationResult Segmenter::Segment(DepthImage* image, const BackgroundModel* background,
-                                      const PersonClassifier* classifier) {
+                                      const PersonClassifier* classifier, const Window* previous_head) {
   FindComponents(image, background);
   const int num = static_cast<int>(features_.size());
   keep_.assign(num, 0);
+  if (num > 0 && classifier && previous_head && !previous_head->empty()) {
+    const int cols = static_cast<int>(image->cols()), rows = static_cast<int>(image->rows());
+    const Window& w = *previous_head;
+    inside_.assign(num, 0);
+    const int x0 = std::clamp(static_cast<int>(std::floor(w.x0)), 0, cols);
+    const int x1 = std::clamp(static_cast<int>(std::ceil(w.x1)), 0, cols);
+    const int y0 = std::clamp(static_cast<int>(std::floor(w.y0)), 0, rows);
+    const int y1 = std::clamp(static_cast<int>(std::ceil(w.y1)), 0, rows);
+    for (int r = y0; r < y1; ++r) {
+      for (int c = x0; c < x1; ++c) {
+        const int k = label_[r * cols + c];
+        if (k >= 0) ++inside_[k];
+      }
+    }
+    const double need = std::max(3.0, 0.2 * (x1 - x0) * (y1 - y0));
+    const double rx0 = w.x0 - w.width(), rx1 = w.x1 + w.width(), ry0 = w.y0 - 0.5 * w.height();
+    bool any = false;
+    for (int k = 0; k < num; ++k) {
+      const ComponentFeatures& f = features_[k];
+      const bool in_region = f.x1 > rx0 && f.x0 < rx1 && f.y1 > ry0;
+      const bool person = inside_[k] >= need || classifier->Probability(f) >= options_.person_probability;
+      keep_[k] = in_region && person;
+      any |= keep_[k] != 0;
+    }
+    if (any) return Keep(image, keep_);
+    keep_.assign(num, 0);  // nothing near the old head: segment as if there were no history
+  }
   if (num > 0) {
     if (classifier) {
       int best = -1;

@@ -114,8 +114,14 @@ class Segmenter {
 
   // FindComponents() then Keep(): with a classifier, the components it gives probability >= 0.5;
   // without one, the largest component and those within keep_depth_band_m of its depth.
+  //
+  // `previous_head` (may be null): where the head was a frame ago, in working pixels. Then a
+  // component that covers part of that window is kept whatever the classifier says, and a
+  // component whose box lies wholly outside the region a person with that head can occupy (one
+  // window width to either side, from half a window above it to the bottom of the image) is
+  // dropped: furniture beside a tracked person stays out.
   SegmentationResult Segment(DepthImage* image, const BackgroundModel* background = nullptr,
-                             const PersonClassifier* classifier = nullptr);
+                             const PersonClassifier* classifier = nullptr, const Window* previous_head = nullptr);
 
  private:
   SegmentationOptions options_;
@@ -123,6 +129,7 @@ class Segmenter {
   std::vector<int32_t> label_, stack_;
   std::vector<ComponentFeatures> features_;
   std::vector<uint8_t> keep_;
+  std::vector<int> inside_;
 };
 
 }  // namespace headtrack

@@ -85,8 +85,9 @@ absl::StatusOr<TrackResult> Tracker::Track(const DepthImage& frame, const Intrin
 
   mapping_->Reduce(frame, &work_);
   const Clock::time_point t1 = Clock::now();
-  const SegmentationResult seg =
-      segmenter_.Segment(&work_, nullptr, cfg.person_classifier ? &*cfg.person_classifier : nullptr);
+  const bool guided = options_.guided_segmentation && has_previous_ && was_tracking_;
+  const SegmentationResult seg = segmenter_.Segment(
+      &work_, nullptr, cfg.person_classifier ? &*cfg.person_classifier : nullptr, guided ? &previous_work_ : nullptr);
   const Clock::time_point t2 = Clock::now();
 
   TrackResult result;

@@ -59,6 +59,8 @@ struct TrackerOptions {
   double no_head_margin = 1.0;
   // Use the previous window in D (the K3 term). Always off on the first frame and after a loss.
   bool use_previous_window = true;
+  // Let the previous window guide segmentation (see Segmenter::Segment) while tracking.
+  bool guided_segmentation = true;
   // One-euro smoothing of the window and 3D centre; reset on re-acquisition.
   bool smoothing = false;
   OneEuroOptions smoothing_options;
