@@ -31,6 +31,11 @@ if [[ "${SKIP_TRAIN:-0}" != 1 ]]; then
   echo "train end: $(uptime)" >>"$out/load.txt"
 fi
 
+# Keep only the program's name: the JSON is committed, the build path is this machine's.
+for f in "$out"/core.json "$out"/train.json; do
+  [[ -f "$f" ]] && sed -i -E 's#"executable": "[^"]*/#"executable": "#' "$f"
+done
+
 # Scaling plot: median real time against representatives, log-log, standard library only.
 python3 - "$out/core.json" "$out/scaling.svg" <<'PY'
 import json, math, re, sys
@@ -79,4 +84,4 @@ for i, (k, (label, colour)) in enumerate(series.items()):
 s.append("</svg>")
 open(sys.argv[2], "w").write("\n".join(s) + "\n")
 PY
-echo "wrote $out/core.json${SKIP_TRAIN:+}, $out/scaling.svg"
+echo "wrote $out/core.json, $out/scaling.svg"
