@@ -12,10 +12,17 @@ set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 set(CMAKE_CXX_FLAGS_RELEASE "-O3 -DNDEBUG")
 
 option(HEADTRACK_NATIVE "Tune for the build machine's CPU (-march=native)" OFF)
+# x86-64-v2 (SSE4.2, POPCNT; every x86-64 CPU since about 2009) makes the profile popcounts one
+# instruction each. Turn it off for older CPUs.
+option(HEADTRACK_X86_64_V2 "Target x86-64-v2 on x86-64" ON)
 if(HEADTRACK_NATIVE)
   add_compile_options(-march=native)
+elseif(HEADTRACK_X86_64_V2 AND CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64")
+  add_compile_options(-march=x86-64-v2)
 endif()
 add_compile_options(-Wall -Wextra -Wno-unused-parameter)
+# Honour `#pragma omp simd` (vectorization hints only; no OpenMP runtime is used).
+add_compile_options(-fopenmp-simd)
 
 find_package(Threads REQUIRED)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)

@@ -108,6 +108,8 @@ float PatchCorrelationAt(const CorrelationFrame& frame, const Patch& stored, dou
     const float* pi = image.data() + static_cast<Eigen::Index>(y0 + r) * cols + x0;
     const float* pj = stored.depth_m.data() + r * stored.width;
     float row_total = 0.f, row_stored = 0.f;
+    // Order-free sums, so the compiler may vectorize them (-fopenmp-simd).
+#pragma omp simd reduction(+ : row_total, row_stored)
     for (int c = c0; c < c1; ++c) {
       row_total += std::abs(pi[c] * inv_i - pj[c] * inv_j);
       row_stored += pj[c];
@@ -117,6 +119,32 @@ float PatchCorrelationAt(const CorrelationFrame& frame, const Patch& stored, dou
   }
   total += inv_j * std::max(0.f, static_cast<float>(stored_sum) - overlap_stored);
   return total / n;
+}
+
+float PatchCorrelationAtScalar(const DepthImage& image, const Patch& stored, int dx, int dy) {
+  const int cols = static_cast<int>(image.cols()), rows = static_cast<int>(image.rows());
+  const int n = stored.width * stored.height;
+  if (n <= 0) return kNoCorrelation;
+  const int x0 = stored.x0 + dx, y0 = stored.y0 + dy;
+  auto at = [&](int r, int c) {
+    const int y = y0 + r, x = x0 + c;
+    return (x >= 0 && y >= 0 && x < cols && y < rows) ? image(y, x) : 0.f;
+  };
+  double sum_i = 0, sum_j = 0;
+  for (int r = 0; r < stored.height; ++r) {
+    for (int c = 0; c < stored.width; ++c) {
+      sum_i += at(r, c);
+      sum_j += stored.depth_m[r * stored.width + c];
+    }
+  }
+  if (sum_i <= 0 || sum_j <= 0) return kNoCorrelation;
+  double total = 0;
+  for (int r = 0; r < stored.height; ++r) {
+    for (int c = 0; c < stored.width; ++c) {
+      total += std::abs(at(r, c) * (n / sum_i) - stored.depth_m[r * stored.width + c] * (n / sum_j));
+    }
+  }
+  return static_cast<float>(total / n);
 }
 
 float PatchCorrelationAt(const DepthImage& image, const Patch& stored, int dx, int dy) {

@@ -50,8 +50,12 @@ class CorrelationFrame {
 // The same with the stored patch shifted by (dx, dy) pixels over `image`; image pixels outside the
 // frame count as background.
 float PatchCorrelationAt(const DepthImage& image, const Patch& stored, int dx, int dy);
-// The same on a prepared frame; `stored_sum` is the sum of stored.depth_m.
+// The same on a prepared frame; `stored_sum` is the sum of stored.depth_m. Its row sums are
+// vectorized, so they may differ from the scalar loop in the last bits.
 float PatchCorrelationAt(const CorrelationFrame& frame, const Patch& stored, double stored_sum, int dx, int dy);
+// The plain scalar loop the vectorized one must agree with (up to float summation order); tests
+// compare the two.
+float PatchCorrelationAtScalar(const DepthImage& image, const Patch& stored, int dx, int dy);
 
 // The shift within [-radius, radius]^2 with the smallest C (ties prefer the smaller shift).
 struct Alignment {

@@ -43,6 +43,7 @@ absl::Status TrackerOptions::Validate() const {
 
 Tracker::Tracker(std::shared_ptr<const Model> model, TrackerOptions options)
     : model_(std::move(model)),
+      index_(MatchIndex::Shared(model_)),
       options_(options),
       segmenter_(model_->config().segmentation, model_->config().working_intrinsics.fx_px,
                  model_->config().working_intrinsics.fy_px),
@@ -123,7 +124,7 @@ absl::StatusOr<TrackResult> Tracker::Track(const DepthImage& frame, const Intrin
   ComputeSignature(work_, use_window ? previous_work_ : Window{}, cfg.signature, &signature_);
   MatchResult match;
   const int n = options_.mode == InterpolationMode::kNearestOnly ? 1 : options_.max_candidates;
-  MatchLinear(*model_, signature_, use_window, n, &match);
+  index_->Match(signature_, use_window, n, &match);
   const Clock::time_point t3 = Clock::now();
 
   const bool no_head = match.best_no_head < options_.no_head_margin * match.best_head_no_window;

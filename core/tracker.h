@@ -12,6 +12,7 @@
 
 #include "absl/status/statusor.h"
 #include "core/correlation.h"
+#include "core/match_index.h"
 #include "core/model.h"
 #include "core/reduce.h"
 #include "core/segmentation.h"
@@ -112,6 +113,8 @@ class Tracker {
   absl::Status PrepareMapping(int width, int height, const Intrinsics& intrinsics);
 
   std::shared_ptr<const Model> model_;
+  // The pruned exact search over model_'s representatives, shared by every Tracker of the model.
+  std::shared_ptr<const MatchIndex> index_;
   TrackerOptions options_;
   Segmenter segmenter_;
   std::optional<CameraMapping> mapping_;

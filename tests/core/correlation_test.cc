@@ -2,6 +2,9 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <random>
+
 namespace headtrack {
 namespace {
 
@@ -161,6 +164,40 @@ TEST(Correlation, CoarseToFineAlignmentFindsTheSameKnownShifts) {
   const Alignment full = AlignPatch(Bump(7, 7), q, 4);
   EXPECT_EQ(full.dx, b.dx);
   EXPECT_EQ(full.dy, b.dy);
+}
+
+}  // namespace
+}  // namespace headtrack
+
+namespace headtrack {
+namespace {
+
+TEST(Correlation, VectorizedPathAgreesWithTheScalarLoopOnRandomPatchesAndShifts) {
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<float> depth(0.5f, 2.0f);
+  std::uniform_int_distribution<int> coin(0, 3);
+  DepthImage img(40, 48);
+  for (Eigen::Index i = 0; i < img.size(); ++i) img.data()[i] = coin(rng) == 0 ? 0.f : depth(rng);
+  int compared = 0;
+  for (int trial = 0; trial < 200; ++trial) {
+    Patch p;
+    p.width = 1 + coin(rng) * 5 + trial % 7;
+    p.height = 1 + coin(rng) * 4 + trial % 5;
+    p.x0 = std::uniform_int_distribution<int>(0, 48 - p.width)(rng);
+    p.y0 = std::uniform_int_distribution<int>(0, 40 - p.height)(rng);
+    p.depth_m.resize(p.width * p.height);
+    for (float& v : p.depth_m) v = coin(rng) == 0 ? 0.f : depth(rng);
+    const int dx = std::uniform_int_distribution<int>(-6, 6)(rng), dy = std::uniform_int_distribution<int>(-6, 6)(rng);
+    const float fast = PatchCorrelationAt(img, p, dx, dy);
+    const float slow = PatchCorrelationAtScalar(img, p, dx, dy);
+    if (slow == kNoCorrelation) {
+      EXPECT_EQ(fast, kNoCorrelation);
+      continue;
+    }
+    EXPECT_NEAR(fast, slow, 1e-4f * std::max(1.f, slow)) << "trial " << trial;
+    ++compared;
+  }
+  EXPECT_GT(compared, 150);
 }
 
 }  // namespace
