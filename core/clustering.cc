@@ -82,6 +82,7 @@ absl::Status ClusteringOptions::Validate() const {
   if (!(initial_k_fraction > 0 && initial_k_fraction <= 1)) {
     return absl::InvalidArgumentError("clustering initial_k_fraction must be in (0, 1]");
   }
+  if (max_initial_k < 1) return absl::InvalidArgumentError("clustering max_initial_k must be >= 1");
   if (min_members < 1) return absl::InvalidArgumentError("clustering min_members must be >= 1");
   if (max_iterations < 1) return absl::InvalidArgumentError("clustering max_iterations must be >= 1");
   if (threads < 0) return absl::InvalidArgumentError("clustering threads must be >= 0");
@@ -103,7 +104,7 @@ std::vector<Cluster> IterativeKMeans(const Eigen::MatrixXf& x, const ClusteringO
     centres = x.colwise().mean();
   } else {
     std::mt19937_64 rng(seed);
-    int k = std::clamp(static_cast<int>(std::ceil(o.initial_k_fraction * n)), 1, n);
+    int k = std::clamp(static_cast<int>(std::ceil(o.initial_k_fraction * n)), 1, std::min(n, o.max_initial_k));
     // Every cluster must be able to reach min_members.
     k = std::min(k, std::max(1, n / o.min_members));
     centres = KMeansPlusPlus(x, k, rng);
