@@ -82,6 +82,14 @@ double CorrelationFrame::SumIn(int x0, int y0, int x1, int y1) const {
 
 namespace {
 
+// The offset of the minimum of the parabola through (-1, lo), (0, mid), (1, hi), within +-0.5; 0
+// when the three do not curve upward.
+float ParabolaVertex(float lo, float mid, float hi) {
+  const float curvature = lo - 2 * mid + hi;
+  if (!(curvature > 1e-6f)) return 0.f;
+  return std::clamp(0.5f * (lo - hi) / curvature, -0.5f, 0.5f);
+}
+
 double PatchSum(const Patch& p) {
   double s = 0;
   for (const float v : p.depth_m) s += v;
@@ -179,17 +187,12 @@ Alignment AlignPatch(const CorrelationFrame& frame, const Patch& stored, int rad
       }
     }
   }
-  auto vertex = [](float lo, float mid, float hi) {
-    const float curvature = lo - 2 * mid + hi;
-    if (!(curvature > 1e-6f)) return 0.f;
-    return std::clamp(0.5f * (lo - hi) / curvature, -0.5f, 0.5f);
-  };
   const int bx = best.dx + radius, by = best.dy + radius;
   if (bx > 0 && bx < side - 1) {
-    best.sub_dx = vertex(grid[by * side + bx - 1], grid[by * side + bx], grid[by * side + bx + 1]);
+    best.sub_dx = ParabolaVertex(grid[by * side + bx - 1], grid[by * side + bx], grid[by * side + bx + 1]);
   }
   if (by > 0 && by < side - 1) {
-    best.sub_dy = vertex(grid[(by - 1) * side + bx], grid[by * side + bx], grid[(by + 1) * side + bx]);
+    best.sub_dy = ParabolaVertex(grid[(by - 1) * side + bx], grid[by * side + bx], grid[(by + 1) * side + bx]);
   }
   return best;
 }
@@ -223,16 +226,11 @@ Alignment AlignPatchCoarseToFine(const CorrelationFrame& frame, const Patch& sto
   for (int dy = -1; dy <= 1; ++dy) {
     for (int dx = -1; dx <= 1; ++dx) consider(cx + dx, cy + dy);
   }
-  auto vertex = [](float lo, float mid, float hi) {
-    const float curvature = lo - 2 * mid + hi;
-    if (!(curvature > 1e-6f)) return 0.f;
-    return std::clamp(0.5f * (lo - hi) / curvature, -0.5f, 0.5f);
-  };
   if (best.dx > -radius && best.dx < radius) {
-    best.sub_dx = vertex(at(best.dx - 1, best.dy), best.correlation, at(best.dx + 1, best.dy));
+    best.sub_dx = ParabolaVertex(at(best.dx - 1, best.dy), best.correlation, at(best.dx + 1, best.dy));
   }
   if (best.dy > -radius && best.dy < radius) {
-    best.sub_dy = vertex(at(best.dx, best.dy - 1), best.correlation, at(best.dx, best.dy + 1));
+    best.sub_dy = ParabolaVertex(at(best.dx, best.dy - 1), best.correlation, at(best.dx, best.dy + 1));
   }
   return best;
 }

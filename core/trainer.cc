@@ -33,7 +33,6 @@ struct Sample {
   double bucket_depth_m = 0;
 };
 
-void MirrorImage(DepthImage* img) { *img = img->rowwise().reverse().eval(); }
 
 // How one training copy of a frame is made from the working image.
 struct Transform {
