@@ -33,7 +33,6 @@ struct Sample {
   double bucket_depth_m = 0;
 };
 
-
 // How one training copy of a frame is made from the working image.
 struct Transform {
   bool mirror = false;
