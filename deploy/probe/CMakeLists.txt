@@ -14,5 +14,5 @@ headtrack_grpc_generate(HEADTRACK_PROBE_HEALTH_SOURCES
 
 add_executable(headtrack-probe headtrack_probe.cc ${HEADTRACK_PROBE_HEALTH_SOURCES})
 target_compile_options(headtrack-probe PRIVATE -Wno-unused-parameter)
-target_include_directories(headtrack-probe PRIVATE ${HEADTRACK_PROBE_GEN_DIR})
+target_include_directories(headtrack-probe PRIVATE ${HEADTRACK_PROBE_GEN_DIR} ${PROJECT_SOURCE_DIR})
 target_link_libraries(headtrack-probe PRIVATE headtrack::proto gRPC::grpc++ Threads::Threads)

@@ -34,6 +34,7 @@
 #include <grpcpp/grpcpp.h>
 
 #include "health.grpc.pb.h"
+#include "deploy/probe/synthetic_scene.h"
 #include "proto/headtrack.grpc.pb.h"
 
 namespace {
@@ -196,29 +197,9 @@ int RunTrain(const Args& args) {
 // ---------------------------------------------------------------------------------------------
 // stream
 
-constexpr int kWidthPx = 64;
-constexpr int kHeightPx = 64;
-
-// A person-like depth scene: wall at 3 m, a torso and a head at about 1.2 m that sway with the frame.
-std::string SyntheticDepth(int64_t frame_id) {
-  std::string bytes(kWidthPx * kHeightPx * 2, '\0');
-  const double sway_px = 4.0 * std::sin(static_cast<double>(frame_id) * 0.1);
-  const double head_x = 32.0 + sway_px, head_y = 20.0, head_r = 7.0;
-  for (int y = 0; y < kHeightPx; ++y) {
-    for (int x = 0; x < kWidthPx; ++x) {
-      int mm = 3000;
-      const double dx = x - head_x, dy = y - head_y;
-      if (dx * dx + dy * dy <= head_r * head_r) {
-        mm = 1150 + static_cast<int>(dx * dx + dy * dy);
-      } else if (y >= 29 && x >= 18 + sway_px / 2 && x < 46 + sway_px / 2) {
-        mm = 1300;
-      }
-      bytes[2 * (y * kWidthPx + x)] = static_cast<char>(mm & 0xff);
-      bytes[2 * (y * kWidthPx + x) + 1] = static_cast<char>((mm >> 8) & 0xff);
-    }
-  }
-  return bytes;
-}
+constexpr int kWidthPx = headtrack::probe::kSceneWidthPx;
+constexpr int kHeightPx = headtrack::probe::kSceneHeightPx;
+using headtrack::probe::SyntheticDepth;
 
 struct StreamOptions {
   int64_t frames = 100;
