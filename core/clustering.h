@@ -23,8 +23,9 @@ struct ClusteringOptions {
   // k-means starts with k = ceil(initial_k_fraction * bucket size): "a relatively large k".
   double initial_k_fraction = 0.8;
   // ... but at most this many, so that a crowded bucket costs O(n k) rather than O(n^2): with
-  // 100k training frames some buckets hold thousands of near-duplicate frames.
-  int max_initial_k = 64;
+  // 100k training frames some buckets hold thousands of near-duplicate frames. No bucket of the
+  // paper preset reaches 256; 64 cut into them and cost 3D accuracy.
+  int max_initial_k = 256;
   // Clusters with fewer members are eliminated, lowering k, until every cluster has at least this
   // many. A bucket smaller than this becomes a single cluster of all its frames, so that every
   // location is kept.
