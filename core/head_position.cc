@@ -33,7 +33,7 @@ std::optional<float> MedianIn(const DepthImage& f, int x0, int y0, int x1, int y
 
 std::optional<float> SurfaceDepth(const DepthImage& foreground, const Window& w) {
   const int cols = static_cast<int>(foreground.cols()), rows = static_cast<int>(foreground.rows());
-  const double qw = 0.25 * w.width(), qh = 0.25 * w.height();
+  const double qw = 0.15 * w.width(), qh = 0.15 * w.height();
   int x0, y0, x1, y1;
   WindowPixelBounds(Window{w.x0 + qw, w.y0 + qh, w.x1 - qw, w.y1 - qh}, cols, rows, &x0, &y0, &x1, &y1);
   if (auto d = MedianIn(foreground, x0, y0, x1, y1)) return d;

@@ -11,8 +11,10 @@
 namespace headtrack {
 
 // A robust depth of the visible surface inside `w`: the median foreground depth of the window's
-// central half (half the width and half the height); if that holds no foreground, the median of
-// the whole window. Empty when the window holds no foreground at all.
+// central 70 % (a 15 % margin of the width and height on every side, on whole pixels); if that
+// holds no foreground, the median of the whole window. Empty when the window holds no foreground
+// at all. (Choice: against the central half, the 70 % region lowered the median 3D error on
+// held-out simulated movies from 36.4 to 34.1 mm for unseen subjects, 31.5 to 28.3 mm for seen.)
 std::optional<float> SurfaceDepth(const DepthImage& foreground, const Window& w);
 
 // X = (u - cx) Z / fx, Y = (v - cy) Z / fy.

@@ -43,32 +43,32 @@ TEST(HeadPosition, BackProjectAndProjectRoundTrip) {
   }
 }
 
-TEST(HeadPosition, SurfaceDepthIsTheMedianOfTheWindowsCentralHalf) {
-  // A 6x6 window: its central half [1.5, 4.5)^2 covers pixels 1..4. Those hold 1.0 m except two
-  // outliers; the border ring holds 2.0 m, which must not count.
-  DepthImage img = DepthImage::Constant(6, 6, 2.0f);
-  for (int r = 1; r < 5; ++r) {
-    for (int c = 1; c < 5; ++c) img(r, c) = 1.0f;
+TEST(HeadPosition, SurfaceDepthIsTheMedianOfTheWindowsCentralSeventyPercent) {
+  // A 10x10 window: the 15 % margins give [1.5, 8.5)^2, i.e. pixels 1..8 on whole pixels. Those
+  // hold 1.0 m except two outliers; the border ring holds 2.0 m, which must not count.
+  DepthImage img = DepthImage::Constant(10, 10, 2.0f);
+  for (int r = 1; r < 9; ++r) {
+    for (int c = 1; c < 9; ++c) img(r, c) = 1.0f;
   }
   img(1, 1) = 3.0f;
-  img(4, 4) = 0.5f;
-  const auto z = SurfaceDepth(img, Window{0, 0, 6, 6});
+  img(8, 8) = 0.5f;
+  const auto z = SurfaceDepth(img, Window{0, 0, 10, 10});
   ASSERT_TRUE(z.has_value());
   EXPECT_EQ(*z, 1.0f);
 }
 
 TEST(HeadPosition, SurfaceDepthFallsBackToTheWholeWindow) {
-  // Nothing in the central half: the median of the whole window's 7 foreground pixels
-  // (five at 1.5 m, two at 1.8 m) is 1.5 m.
-  DepthImage img = DepthImage::Zero(6, 6);
+  // Nothing inside pixels 1..8: the median of the whole window's 7 foreground pixels on the
+  // border ring (five at 1.5 m, two at 1.8 m) is 1.5 m.
+  DepthImage img = DepthImage::Zero(10, 10);
   img(0, 0) = 1.5f;
-  img(0, 5) = 1.5f;
-  img(5, 0) = 1.5f;
-  img(5, 5) = 1.5f;
-  img(0, 2) = 1.5f;
-  img(5, 2) = 1.8f;
-  img(2, 0) = 1.8f;
-  const auto z = SurfaceDepth(img, Window{0, 0, 6, 6});
+  img(0, 9) = 1.5f;
+  img(9, 0) = 1.5f;
+  img(9, 9) = 1.5f;
+  img(0, 4) = 1.5f;
+  img(9, 4) = 1.8f;
+  img(4, 0) = 1.8f;
+  const auto z = SurfaceDepth(img, Window{0, 0, 10, 10});
   ASSERT_TRUE(z.has_value());
   EXPECT_EQ(*z, 1.5f);
 }
