@@ -169,6 +169,12 @@ std::vector<v1::TrackResponse> TrackStream::FailAllLocked(const absl::Status& st
   unanswered_.clear();
   done_ = true;
   final_ = status;
+  if (!on_response_) {
+    // Queue the local answers in the same critical section that marks the stream done, so a
+    // Receive() woken by done_ finds them instead of returning the final status early.
+    for (v1::TrackResponse& r : out) ready_.push_back(std::move(r));
+    out.clear();
+  }
   return out;
 }
 

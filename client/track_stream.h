@@ -64,7 +64,8 @@ class TrackStream {
   // Re-opens the stream and re-sends; false when it gave up (final_ then says why).
   bool Reconnect(const grpc::Status& why);
   void Deliver(std::vector<v1::TrackResponse> responses);
-  // Marks the stream done with `status` and returns local answers for every unanswered frame.
+  // Marks the stream done with `status` and answers every unanswered frame locally: queued for
+  // Receive() at once, or returned for the callback.
   std::vector<v1::TrackResponse> FailAllLocked(const absl::Status& status) ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
   static v1::TrackResponse LocalError(const v1::Frame& frame, const absl::Status& status);
 
