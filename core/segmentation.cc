@@ -6,6 +6,7 @@
 #include <Eigen/Dense>
 
 #include "absl/strings/str_cat.h"
+#include "core/correlation.h"
 
 namespace headtrack {
 
@@ -305,10 +306,8 @@ SegmentationResult Segmenter::Segment(DepthImage* image, const BackgroundModel* 
     const int cols = static_cast<int>(image->cols()), rows = static_cast<int>(image->rows());
     const Window& w = *previous_head;
     inside_.assign(num, 0);
-    const int x0 = std::clamp(static_cast<int>(std::floor(w.x0)), 0, cols);
-    const int x1 = std::clamp(static_cast<int>(std::ceil(w.x1)), 0, cols);
-    const int y0 = std::clamp(static_cast<int>(std::floor(w.y0)), 0, rows);
-    const int y1 = std::clamp(static_cast<int>(std::ceil(w.y1)), 0, rows);
+    int x0, y0, x1, y1;
+    WindowPixelBounds(w, cols, rows, &x0, &y0, &x1, &y1);
     for (int r = y0; r < y1; ++r) {
       for (int c = x0; c < x1; ++c) {
         const int k = label_[r * cols + c];
