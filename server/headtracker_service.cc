@@ -49,7 +49,7 @@ grpc::ServerUnaryReactor* HeadTrackerService::Done(grpc::CallbackServerContext* 
 }
 
 grpc::ServerBidiReactor<v1::TrackRequest, v1::TrackResponse>* HeadTrackerService::Track(grpc::CallbackServerContext*) {
-  return new TrackReactor(deps_.repository, deps_.metrics, deps_.drain);
+  return new TrackReactor(deps_.repository, deps_.metrics, deps_.drain, deps_.streams);
 }
 
 grpc::ServerUnaryReactor* HeadTrackerService::TrackFrame(grpc::CallbackServerContext* context,

@@ -15,6 +15,7 @@
 #include "server/drain_registry.h"
 #include "server/metrics.h"
 #include "server/model_repository.h"
+#include "server/stream_limiter.h"
 #include "server/training_runner.h"
 
 namespace headtrack::server {
@@ -27,6 +28,8 @@ struct ServiceDeps {
   BackgroundLoader* loader = nullptr;
   // Largest total upload of one Train call.
   int64_t max_upload_bytes = int64_t{1} << 30;
+  // Open Track streams beyond the limit end at once with RESOURCE_EXHAUSTED.
+  StreamLimiter* streams = nullptr;
 };
 
 class HeadTrackerService final : public v1::HeadTracker::CallbackService {

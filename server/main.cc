@@ -32,6 +32,7 @@ flags:
   --max-connection-age-ms N     close connections after N ms so clients re-resolve (default 0: never)
   --max-versions N              versions of each model kept loaded (default 3; 0: all)
   --training-threads N          trainer threads (default 1)
+  --max-streams N               open Track streams allowed; more get RESOURCE_EXHAUSTED (default 0: no limit)
   --embedded-preset P           simulator preset of the built-in default model: paper (default,
                                 subjects s01-s06, a few seconds) or quick (under a second)
 
@@ -49,7 +50,7 @@ int main(int argc, char** argv) {
   const std::vector<std::string> value_flags = {
       "grpc-address",      "metrics-address", "model-repository",      "data-root",    "poll-interval-ms",
       "max-message-bytes", "drain-timeout-s", "max-connection-age-ms", "max-versions", "training-threads",
-      "embedded-preset"};
+      "embedded-preset",   "max-streams"};
   std::map<std::string, std::string> flags;
   for (int i = 1; i < argc; ++i) {
     std::string arg = argv[i];
@@ -95,7 +96,8 @@ int main(int argc, char** argv) {
                                                  {"max-message-bytes", &options.max_message_bytes},
                                                  {"max-connection-age-ms", &options.max_connection_age_ms},
                                                  {"max-versions", &options.max_versions},
-                                                 {"training-threads", &options.training_threads}}) {
+                                                 {"training-threads", &options.training_threads},
+                                                 {"max-streams", &options.max_streams}}) {
     if (!get_int(name, field)) return UsageError(absl::StrCat("--", name, " needs an integer"));
   }
 

@@ -6,11 +6,15 @@
 
 #include <algorithm>
 #include <cerrno>
+#include <chrono>
 #include <cstring>
+#include <filesystem>
+#include <system_error>
 #include <utility>
 
 #include "absl/strings/ascii.h"
 #include "absl/strings/numbers.h"
+#include "absl/strings/match.h"
 #include "absl/strings/str_cat.h"
 #include "core/file_util.h"
 #include "core/status_macros.h"
@@ -39,6 +43,28 @@ absl::Status FsyncDir(const std::string& dir) {
   ::close(fd);
   if (rc != 0) return absl::InternalError(absl::StrCat(dir, ": fsync failed: ", std::strerror(err)));
   return absl::OkStatus();
+}
+
+absl::Status SaveAndSync(const Model& model, const std::string& dir) {
+  HT_RETURN_IF_ERROR(model.Save(JoinPath(dir, kModelFileName)));
+  return FsyncDir(dir);
+}
+
+// A publisher's temporary directory (".tmp-<version>-<pid>") older than this belongs to a process
+// that died mid-publish; a live publish takes milliseconds. Other replicas may share the
+// repository, so a younger one is left alone.
+constexpr auto kStaleTemporaryAge = std::chrono::hours(1);
+
+void RemoveStaleTemporaries(const std::string& model_dir, const std::vector<std::string>& entries) {
+  const auto now = std::filesystem::file_time_type::clock::now();
+  for (const std::string& e : entries) {
+    if (!absl::StartsWith(e, ".tmp-")) continue;
+    std::error_code ec;
+    const std::string path = JoinPath(model_dir, e);
+    const auto modified = std::filesystem::last_write_time(path, ec);
+    if (ec || now - modified < kStaleTemporaryAge) continue;
+    std::filesystem::remove_all(path, ec);
+  }
 }
 
 }  // namespace
@@ -198,6 +224,7 @@ absl::Status ModelRepository::PollModel(const std::string& name) {
   std::vector<int64_t> on_disk;
   if (IsDirectory(model_dir)) {
     HT_ASSIGN_OR_RETURN(const std::vector<std::string> entries, ListDirectory(model_dir));
+    RemoveStaleTemporaries(model_dir, entries);
     for (const std::string& e : entries) {
       int64_t v = 0;
       if (IsVersionName(e) && absl::SimpleAtoi(e, &v) && IsDirectory(JoinPath(model_dir, e))) on_disk.push_back(v);
@@ -326,8 +353,13 @@ absl::StatusOr<int64_t> ModelRepository::Publish(const std::string& name, std::s
     }
     const std::string tmp = JoinPath(model_dir, absl::StrCat(".tmp-", version, "-", ::getpid()));
     HT_RETURN_IF_ERROR(MakeDirs(tmp));
-    HT_RETURN_IF_ERROR(model->Save(JoinPath(tmp, kModelFileName)));
-    HT_RETURN_IF_ERROR(FsyncDir(tmp));
+    // A failed write leaves no half-written directory behind (a crash leaves one that no scan takes
+    // for a version, removed once stale: see RemoveStaleTemporaries).
+    if (absl::Status s = SaveAndSync(*model, tmp); !s.ok()) {
+      std::error_code ignored;
+      std::filesystem::remove_all(tmp, ignored);
+      return s;
+    }
     // rename() refuses to replace a non-empty directory, so a version published concurrently by
     // another process is never overwritten: move on to the next number.
     std::string final_dir;

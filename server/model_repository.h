@@ -78,7 +78,9 @@ class ModelRepository {
 
   // Scans the root once: loads new versions (and failed ones whose file changed), unloads versions
   // whose directory vanished or that fell out of max_versions. A failed load leaves the other
-  // versions serving and marks that version kFailed. Returns OK unless the root cannot be listed.
+  // versions serving and marks that version kFailed. Only numbered directories are versions: a
+  // publisher's ".tmp-*" directory is never loaded, and is removed once an hour old (its publisher
+  // died). Returns OK unless the root cannot be listed.
   absl::Status Poll();
   // Loads `name` from the root now and lets Poll() manage it again after UnloadModel().
   // NotFound when the root has no such model directory.

@@ -46,6 +46,7 @@ absl::Status ServerOptions::Validate() const {
   if (max_versions < 0) return absl::InvalidArgumentError("--max-versions must be >= 0");
   if (training_threads < 1) return absl::InvalidArgumentError("--training-threads must be >= 1");
   if (max_upload_bytes < 1) return absl::InvalidArgumentError("max_upload_bytes must be positive");
+  if (max_streams < 0) return absl::InvalidArgumentError("--max-streams must be >= 0");
   return absl::OkStatus();
 }
 
@@ -63,6 +64,7 @@ absl::StatusOr<std::unique_ptr<HeadtrackServer>> HeadtrackServer::Start(ServerOp
   training.default_threads = options.training_threads;
   s->runner_ = std::make_unique<TrainingRunner>(training, s->repository_.get(), s->metrics_.get());
   s->drain_ = std::make_unique<DrainRegistry>();
+  s->streams_ = std::make_unique<StreamLimiter>(options.max_streams);
   // Polling starts once the server is built (below); the loader also runs LoadModel/UnloadModel.
   s->loader_ = std::make_unique<BackgroundLoader>(s->repository_.get(),
                                                   options.model_repository.empty() || options.poll_interval_ms <= 0
@@ -75,6 +77,7 @@ absl::StatusOr<std::unique_ptr<HeadtrackServer>> HeadtrackServer::Start(ServerOp
   deps.runner = s->runner_.get();
   deps.loader = s->loader_.get();
   deps.max_upload_bytes = options.max_upload_bytes;
+  deps.streams = s->streams_.get();
   s->service_ = std::make_unique<HeadTrackerService>(deps);
   s->bench_ = std::make_unique<BenchService>(s->metrics_.get());
 

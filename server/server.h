@@ -25,6 +25,7 @@ class DrainRegistry;
 class HeadTrackerService;
 class Metrics;
 class ModelRepository;
+class StreamLimiter;
 class TrainingRunner;
 
 struct ServerOptions {
@@ -55,6 +56,8 @@ struct ServerOptions {
   std::string embedded_preset = "paper";
   // Largest total upload of one Train call.
   int64_t max_upload_bytes = int64_t{1} << 30;
+  // Open Track streams; the next one ends at once with RESOURCE_EXHAUSTED. 0 means no limit.
+  int max_streams = 0;
 
   absl::Status Validate() const;
 };
@@ -92,6 +95,7 @@ class HeadtrackServer {
   std::unique_ptr<ModelRepository> repository_;
   std::unique_ptr<TrainingRunner> runner_;
   std::unique_ptr<DrainRegistry> drain_;
+  std::unique_ptr<StreamLimiter> streams_;
   std::unique_ptr<BackgroundLoader> loader_;
   std::unique_ptr<HeadTrackerService> service_;
   std::unique_ptr<BenchService> bench_;

@@ -2,13 +2,27 @@
 
 #include <utility>
 
+#include "absl/strings/str_cat.h"
 #include "server/status_util.h"
 
 namespace headtrack::server {
 
-TrackReactor::TrackReactor(const ModelRepository* repository, Metrics* metrics, DrainRegistry* drain)
-    : metrics_(metrics), drain_(drain), session_(repository, metrics) {
+TrackReactor::TrackReactor(const ModelRepository* repository, Metrics* metrics, DrainRegistry* drain,
+                           StreamLimiter* streams)
+    : metrics_(metrics), drain_(drain), streams_(streams), session_(repository, metrics) {
   if (metrics_ != nullptr) metrics_->StreamStarted();
+  if (streams_ != nullptr) {
+    holds_slot_ = streams_->TryAcquire();
+    if (!holds_slot_) {
+      {
+        absl::MutexLock lock(&mu_);
+        finished_ = true;
+      }
+      FinishWith(grpc::Status(grpc::StatusCode::RESOURCE_EXHAUSTED,
+                              absl::StrCat("the server's limit of ", streams_->max(), " open Track streams is reached")));
+      return;
+    }
+  }
   registered_ = drain_->Add(this);
   if (!registered_) {
     {
@@ -146,6 +160,7 @@ void TrackReactor::BeginDrain() {
 
 void TrackReactor::OnDone() {
   if (registered_) drain_->Remove(this);
+  if (holds_slot_) streams_->Release();
   if (metrics_ != nullptr) metrics_->StreamEnded();
   delete this;
 }

@@ -20,6 +20,7 @@
 #include "server/drain_registry.h"
 #include "server/metrics.h"
 #include "server/model_repository.h"
+#include "server/stream_limiter.h"
 #include "server/track_session.h"
 
 namespace headtrack::server {
@@ -29,7 +30,8 @@ class TrackReactor : public grpc::ServerBidiReactor<v1::TrackRequest, v1::TrackR
   // Responses waiting for the write in flight; reading pauses while this many are queued.
   static constexpr size_t kMaxQueuedResponses = 4;
 
-  TrackReactor(const ModelRepository* repository, Metrics* metrics, DrainRegistry* drain);
+  // `streams` may be null (no limit); a stream over its limit finishes with RESOURCE_EXHAUSTED.
+  TrackReactor(const ModelRepository* repository, Metrics* metrics, DrainRegistry* drain, StreamLimiter* streams);
 
   void OnReadDone(bool ok) override;
   void OnWriteDone(bool ok) override;
@@ -46,6 +48,8 @@ class TrackReactor : public grpc::ServerBidiReactor<v1::TrackRequest, v1::TrackR
 
   Metrics* const metrics_;
   DrainRegistry* const drain_;
+  StreamLimiter* const streams_;
+  bool holds_slot_ = false;
   bool registered_ = false;
   TrackSession session_;  // touched only by OnReadDone (one read outstanding)
   v1::TrackRequest request_;
