@@ -24,6 +24,18 @@ add_compile_options(-Wall -Wextra -Wno-unused-parameter)
 # Honour `#pragma omp simd` (vectorization hints only; no OpenMP runtime is used).
 add_compile_options(-fopenmp-simd)
 
+# Fuzzing (tests/fuzz, scripts/fuzz.sh): libFuzzer with ASan and UBSan, so clang only. Everything is
+# instrumented for coverage, so give it a build directory of its own (scripts/fuzz.sh uses build-fuzz/).
+option(HEADTRACK_FUZZ "Build the libFuzzer targets of tests/fuzz (clang; instruments every target)" OFF)
+if(HEADTRACK_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "HEADTRACK_FUZZ needs clang (configure with CXX=clang++)")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined
+                      -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
 find_package(Threads REQUIRED)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(absl REQUIRED)
