@@ -10,6 +10,9 @@ absl::Status ByteReader::Raw(void* p, size_t n) {
   if (n > remaining()) {
     return Error(absl::StrCat("truncated: wanted ", n, " bytes at offset ", pos_, ", ", remaining(), " left"));
   }
+  // An empty std::vector's data() may be null, and memcpy with a null pointer is undefined even for
+  // zero bytes.
+  if (n == 0) return absl::OkStatus();
   std::memcpy(p, data_.data() + pos_, n);
   pos_ += n;
   return absl::OkStatus();

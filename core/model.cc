@@ -42,8 +42,10 @@ absl::StatusOr<std::shared_ptr<const Model>> Model::Create(ModelConfig config, T
     return absl::InvalidArgumentError(
         absl::StrCat("working size ", w, "x", h, " is outside 1..", kMaxWorkingSize));
   }
-  if (!(config.working_intrinsics.fx_px > 0 && config.working_intrinsics.fy_px > 0)) {
-    return absl::InvalidArgumentError("working intrinsics need positive focal lengths");
+  const Intrinsics& k = config.working_intrinsics;
+  if (!(k.fx_px > 0 && k.fy_px > 0) || !std::isfinite(k.fx_px) || !std::isfinite(k.fy_px) ||
+      !std::isfinite(k.cx_px) || !std::isfinite(k.cy_px)) {
+    return absl::InvalidArgumentError("working intrinsics need finite positive focal lengths and a finite centre");
   }
   HT_RETURN_IF_ERROR(config.segmentation.Validate());
   HT_RETURN_IF_ERROR(config.distance.Validate());
@@ -51,7 +53,9 @@ absl::StatusOr<std::shared_ptr<const Model>> Model::Create(ModelConfig config, T
   for (size_t i = 0; i < reps.size(); ++i) {
     const Representative& r = reps[i];
     const Patch& p = r.patch;
-    if (p.x0 < 0 || p.y0 < 0 || p.width < 0 || p.height < 0 || p.x0 + p.width > w || p.y0 + p.height > h ||
+    // In 64 bits: a corrupt file may carry offsets near INT_MAX.
+    if (p.x0 < 0 || p.y0 < 0 || p.width < 0 || p.height < 0 || int64_t{p.x0} + p.width > w ||
+        int64_t{p.y0} + p.height > h ||
         p.depth_m.size() != static_cast<size_t>(p.width) * p.height) {
       return absl::InvalidArgumentError(absl::StrCat("representative ", i, " has a patch outside the ", w, "x", h,
                                                      " working image"));
@@ -205,7 +209,8 @@ absl::StatusOr<std::shared_ptr<const Model>> Model::Parse(const std::string& byt
   }
   uint64_t payload_size;
   HT_RETURN_IF_ERROR(head.U64(&payload_size));
-  if (payload_size + 4 != head.remaining()) {
+  // Compared without adding to payload_size, which may be anything up to 2^64 - 1.
+  if (head.remaining() < 4 || payload_size != head.remaining() - 4) {
     return absl::InvalidArgumentError(absl::StrCat(source, ": truncated or padded model file (payload says ",
                                                    payload_size, " bytes, file holds ", head.remaining(), ")"));
   }
@@ -272,6 +277,15 @@ absl::StatusOr<std::shared_ptr<const Model>> Model::Parse(const std::string& byt
   if (n > kMaxRepresentatives) return r.Error(absl::StrCat("implausible representative count ", n));
   const int words = ProfileWords(std::max(c.working_width, c.working_height));
   const size_t max_patch = static_cast<size_t>(c.working_width) * c.working_height;
+  // Every representative takes at least this many bytes (an empty patch), so a count the payload
+  // cannot hold is refused before anything is allocated for it.
+  // mean and stddev, window, bit profiles, negative flag, patch geometry, head offsets and surface,
+  // orientation flag and angles, provenance.
+  const size_t min_rep_bytes =
+      2 * 4 + 4 * 8 + static_cast<size_t>(words) * 4 * 8 + 1 + 4 * 4 + 4 * 4 + 1 + 3 * 8 + 3 * 4;
+  if (n > r.remaining() / min_rep_bytes) {
+    return r.Error(absl::StrCat("implausible representative count ", n, " for ", r.remaining(), " bytes"));
+  }
   std::vector<Representative> reps(n);
   for (uint32_t i = 0; i < n; ++i) {
     Representative& rep = reps[i];

@@ -16,6 +16,12 @@ absl::StatusOr<CameraMapping> CameraMapping::Create(int input_width, int input_h
   if (!(input.fx_px > 0 && input.fy_px > 0 && work.fx_px > 0 && work.fy_px > 0)) {
     return absl::InvalidArgumentError("focal lengths must be positive");
   }
+  for (const Intrinsics* k : {&input, &work}) {
+    if (!std::isfinite(k->fx_px) || !std::isfinite(k->fy_px) || !std::isfinite(k->cx_px) ||
+        !std::isfinite(k->cy_px)) {
+      return absl::InvalidArgumentError("intrinsics must be finite");
+    }
+  }
   CameraMapping m;
   m.in_w_ = input_width;
   m.in_h_ = input_height;
@@ -33,7 +39,12 @@ absl::StatusOr<CameraMapping> CameraMapping::Create(int input_width, int input_h
     e->resize(n_work);
     for (int i = 0; i < n_work; ++i) {
       const double lo = (i - c_work) * s + c_in, hi = (i + 1 - c_work) * s + c_in;
-      int bi = static_cast<int>(std::floor(lo + 0.5)), ei = static_cast<int>(std::floor(hi + 0.5));
+      // Rounded in double and kept just outside [0, n_in] before the conversion: extreme (finite)
+      // intrinsics put the ends beyond the range of int.
+      auto round_index = [n_in](double v) {
+        return static_cast<int>(std::clamp(std::floor(v + 0.5), -1.0, static_cast<double>(n_in) + 1.0));
+      };
+      int bi = round_index(lo), ei = round_index(hi);
       if (ei <= bi) ei = bi + 1;  // upsampling: nearest input pixel
       (*b)[i] = std::clamp(bi, 0, n_in);
       (*e)[i] = std::clamp(ei, 0, n_in);

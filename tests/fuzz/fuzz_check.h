@@ -12,13 +12,13 @@
 #include <string>
 
 // Fails the fuzz input when `cond` is false. Unlike assert(), it is never compiled out.
-#define HT_FUZZ_CHECK(cond, what)                                                              \
-  do {                                                                                         \
-    if (!(cond)) {                                                                             \
+#define HT_FUZZ_CHECK(cond, what)                                                           \
+  do {                                                                                      \
+    if (!(cond)) {                                                                          \
       std::fprintf(stderr, "%s:%d: fuzz check failed: %s: %s\n", __FILE__, __LINE__, #cond, \
-                   std::string(what).c_str());                                                 \
-      std::abort();                                                                            \
-    }                                                                                          \
+                   std::string(what).c_str());                                              \
+      std::abort();                                                                         \
+    }                                                                                       \
   } while (false)
 
 namespace headtrack::fuzz {

@@ -8,6 +8,10 @@
 // Properties: a sequence is rejected with InvalidArgument or NotFound, or it loads with frames of the
 // size sequence.json gives and either no labels or one label per frame.
 // Files go to a scratch directory under the system temporary directory, removed at exit.
+#include <google/protobuf/io/coded_stream.h>
+#include <google/protobuf/io/zero_copy_stream_impl_lite.h>
+#include <google/protobuf/util/delimited_message_util.h>
+
 #include <cstddef>
 #include <cstdint>
 #include <cstdlib>
@@ -16,10 +20,6 @@
 #include <map>
 #include <string>
 #include <system_error>
-
-#include <google/protobuf/io/coded_stream.h>
-#include <google/protobuf/io/zero_copy_stream_impl_lite.h>
-#include <google/protobuf/util/delimited_message_util.h>
 
 #include "core/dataset.h"
 #include "proto/headtrack.pb.h"

@@ -5,6 +5,9 @@
 //
 // Usage: fuzz_make_seeds CORPUS_DIR   (overwrites the seed_* files; crash regression inputs, named
 // otherwise, are left alone). Exit status 0 on success, 1 with a message on any failure.
+#include <google/protobuf/io/zero_copy_stream_impl_lite.h>
+#include <google/protobuf/util/delimited_message_util.h>
+
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
@@ -14,9 +17,6 @@
 #include <memory>
 #include <string>
 #include <vector>
-
-#include <google/protobuf/io/zero_copy_stream_impl_lite.h>
-#include <google/protobuf/util/delimited_message_util.h>
 
 #include "absl/status/status.h"
 #include "absl/strings/str_cat.h"
@@ -93,8 +93,8 @@ std::string EncodeBiwiDepth(const DepthImage16& mm) {
 
 std::string BiwiCalibrationText(const Intrinsics& k, int width, int height) {
   return absl::StrFormat(
-      "%.6f 0 %.6f \n0 %.6f %.6f \n0 0 1 \n\n0 0 0 0 \n\n1 0 0 \n0 1 0 \n0 0 1 \n\n0 0 0 \n\n%d %d\n", k.fx_px,
-      k.cx_px, k.fy_px, k.cy_px, width, height);
+      "%.6f 0 %.6f \n0 %.6f %.6f \n0 0 1 \n\n0 0 0 0 \n\n1 0 0 \n0 1 0 \n0 0 1 \n\n0 0 0 \n\n%d %d\n", k.fx_px, k.cx_px,
+      k.fy_px, k.cy_px, width, height);
 }
 
 std::string BiwiPoseText(const FrameLabel& label) {
