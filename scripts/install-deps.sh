@@ -1,5 +1,7 @@
 #!/usr/bin/env bash
-# Installs every Debian 12 package headtrack needs to build, test and benchmark.
+# Installs every Debian 12 package headtrack needs to build, test and benchmark; clang, its
+# sanitizer and libFuzzer runtimes (libclang-rt-14-dev) and llvm-symbolizer (llvm) are for
+# scripts/sanitize.sh and scripts/fuzz.sh.
 # Idempotent: packages already present are left alone. Must run as root (or via sudo).
 set -euo pipefail
 
@@ -10,6 +12,7 @@ PACKAGES=(
   libgtest-dev libgmock-dev libbenchmark-dev
   libpng-dev zlib1g-dev
   prometheus curl procps
+  clang libclang-rt-14-dev llvm
 )
 
 missing=()
