@@ -1,7 +1,10 @@
 #include "client/client.h"
 
+#include <grpcpp/support/client_interceptor.h>
+
 #include <algorithm>
 #include <chrono>
+#include <memory>
 #include <optional>
 #include <set>
 #include <utility>
@@ -10,6 +13,7 @@
 #include "absl/strings/match.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_split.h"
+#include "absl/strings/string_view.h"
 #include "client/sequence_files.h"
 #include "client/status_util.h"
 
@@ -32,6 +36,65 @@ std::string SequenceName(const std::string& dir, std::set<std::string>* used) {
   return name;
 }
 
+// A file the client needs before it can connect; InvalidArgument naming it when unreadable or when
+// it lacks `marker` (a PEM header).
+absl::StatusOr<std::string> ReadSetupFile(const std::string& what, const std::string& path, absl::string_view marker) {
+  absl::StatusOr<std::string> bytes = ReadWholeFile(path);
+  if (!bytes.ok()) return absl::InvalidArgumentError(absl::StrCat("cannot read the ", what, " \"", path, "\""));
+  if (!marker.empty() && !absl::StrContains(*bytes, marker)) {
+    return absl::InvalidArgumentError(absl::StrCat("the ", what, " \"", path, "\" holds no \"", marker, "\""));
+  }
+  return bytes;
+}
+
+absl::StatusOr<std::shared_ptr<grpc::ChannelCredentials>> MakeCredentials(const TlsOptions& tls) {
+  if (!tls.active()) return grpc::InsecureChannelCredentials();
+  grpc::SslCredentialsOptions ssl;
+  if (!tls.root_ca_file.empty()) {
+    absl::StatusOr<std::string> ca = ReadSetupFile("TLS root CA file", tls.root_ca_file, "-----BEGIN CERTIFICATE-----");
+    if (!ca.ok()) return ca.status();
+    ssl.pem_root_certs = *std::move(ca);
+  }
+  if (!tls.cert_file.empty()) {
+    absl::StatusOr<std::string> cert =
+        ReadSetupFile("TLS client certificate file", tls.cert_file, "-----BEGIN CERTIFICATE-----");
+    if (!cert.ok()) return cert.status();
+    absl::StatusOr<std::string> key = ReadSetupFile("TLS client key file", tls.key_file, "PRIVATE KEY-----");
+    if (!key.ok()) return key.status();
+    ssl.pem_cert_chain = *std::move(cert);
+    ssl.pem_private_key = *std::move(key);
+  }
+  std::shared_ptr<grpc::ChannelCredentials> credentials = grpc::SslCredentials(ssl);
+  if (credentials == nullptr) return absl::InvalidArgumentError("gRPC refused the TLS options");
+  return credentials;
+}
+
+// Adds "authorization: Bearer <token>" to the initial metadata of every call on its channel.
+class BearerTokenInterceptor : public grpc::experimental::Interceptor {
+ public:
+  explicit BearerTokenInterceptor(std::shared_ptr<const std::string> header) : header_(std::move(header)) {}
+  void Intercept(grpc::experimental::InterceptorBatchMethods* methods) override {
+    if (methods->QueryInterceptionHookPoint(grpc::experimental::InterceptionHookPoints::PRE_SEND_INITIAL_METADATA)) {
+      methods->GetSendInitialMetadata()->emplace("authorization", *header_);
+    }
+    methods->Proceed();
+  }
+
+ private:
+  const std::shared_ptr<const std::string> header_;
+};
+
+class BearerTokenInterceptorFactory : public grpc::experimental::ClientInterceptorFactoryInterface {
+ public:
+  explicit BearerTokenInterceptorFactory(std::shared_ptr<const std::string> header) : header_(std::move(header)) {}
+  grpc::experimental::Interceptor* CreateClientInterceptor(grpc::experimental::ClientRpcInfo*) override {
+    return new BearerTokenInterceptor(header_);
+  }
+
+ private:
+  const std::shared_ptr<const std::string> header_;
+};
+
 }  // namespace
 
 absl::StatusOr<std::unique_ptr<Client>> Client::Create(const std::string& target, const ClientOptions& options) {
@@ -46,6 +109,26 @@ absl::StatusOr<std::unique_ptr<Client>> Client::Create(const std::string& target
     }
   }
   if (targets.empty()) return absl::InvalidArgumentError("no server target given");
+  absl::StatusOr<std::shared_ptr<grpc::ChannelCredentials>> credentials = MakeCredentials(options.tls);
+  if (!credentials.ok()) return credentials.status();
+  std::string token = options.bearer_token;
+  if (!options.bearer_token_file.empty()) {
+    absl::StatusOr<std::string> bytes = ReadSetupFile("bearer token file", options.bearer_token_file, "");
+    if (!bytes.ok()) return bytes.status();
+    token = std::string(absl::StripAsciiWhitespace(*bytes));
+    if (token.empty()) {
+      return absl::InvalidArgumentError(absl::StrCat("the bearer token file \"", options.bearer_token_file,
+                                                     "\" holds no token"));
+    }
+    for (char c : token) {
+      if (static_cast<unsigned char>(c) < 0x21 || static_cast<unsigned char>(c) > 0x7e) {
+        return absl::InvalidArgumentError(absl::StrCat("the token in \"", options.bearer_token_file,
+                                                       "\" must be printable ASCII without spaces"));
+      }
+    }
+  }
+  std::shared_ptr<const std::string> header;
+  if (!token.empty()) header = std::make_shared<const std::string>(absl::StrCat("Bearer ", token));
   grpc::ChannelArguments args;
   args.SetMaxReceiveMessageSize(options.max_message_bytes);
   args.SetMaxSendMessageSize(options.max_message_bytes);
@@ -57,9 +140,17 @@ absl::StatusOr<std::unique_ptr<Client>> Client::Create(const std::string& target
       static_cast<int>(std::max<int64_t>(absl::ToInt64Milliseconds(options.reconnect.max_backoff), initial_ms));
   args.SetInt(GRPC_ARG_INITIAL_RECONNECT_BACKOFF_MS, initial_ms);
   args.SetInt(GRPC_ARG_MAX_RECONNECT_BACKOFF_MS, max_ms);
+  if (!options.tls.server_name_override.empty()) args.SetSslTargetNameOverride(options.tls.server_name_override);
   std::vector<std::shared_ptr<grpc::Channel>> channels;
   for (const std::string& t : targets) {
-    std::shared_ptr<grpc::Channel> channel = grpc::CreateCustomChannel(t, grpc::InsecureChannelCredentials(), args);
+    std::shared_ptr<grpc::Channel> channel;
+    if (header == nullptr) {
+      channel = grpc::CreateCustomChannel(t, *credentials, args);
+    } else {
+      std::vector<std::unique_ptr<grpc::experimental::ClientInterceptorFactoryInterface>> interceptors;
+      interceptors.push_back(std::make_unique<BearerTokenInterceptorFactory>(header));
+      channel = grpc::experimental::CreateCustomChannelWithInterceptors(t, *credentials, args, std::move(interceptors));
+    }
     if (channel == nullptr) return absl::InvalidArgumentError(absl::StrCat("bad target \"", t, "\""));
     channels.push_back(std::move(channel));
   }

@@ -1,10 +1,12 @@
 // The headtrack client library: a connection to one or more headtrackd servers, with Track
-// streams, stateless TrackFrame, Train from local sequence directories, and the model calls.
+// streams, stateless TrackFrame, Train from local sequence directories, and the model calls; over
+// plaintext or TLS / mutual TLS, with an optional bearer token on every call (ClientOptions).
 // Depends only on the generated proto, gRPC and Abseil.
 // Thread safety: a Client is thread-safe; every call may come from any thread. A TrackStream has
 // its own rules (track_stream.h).
 // Errors: absl statuses with the server's canonical codes (NOT_FOUND unknown model, INVALID_ARGUMENT
-// bad input, RESOURCE_EXHAUSTED a size limit, UNAVAILABLE no server, DEADLINE_EXCEEDED a deadline).
+// bad input, RESOURCE_EXHAUSTED a size limit, UNAVAILABLE no server or a failed TLS handshake,
+// DEADLINE_EXCEEDED a deadline, UNAUTHENTICATED a missing or wrong bearer token).
 #ifndef HEADTRACK_CLIENT_CLIENT_H_
 #define HEADTRACK_CLIENT_CLIENT_H_
 
@@ -33,7 +35,8 @@ class Client {
   // `target`: "host:port", a gRPC name such as "dns:///headtrack.svc:50051" (balanced with
   // options.load_balancing_policy over the addresses it resolves to), or several targets joined by
   // commas, over which streams and calls are spread in turn. Does not wait for a connection.
-  // InvalidArgument for an empty target or bad options.
+  // InvalidArgument for an empty target, bad options, or a TLS or token file that cannot be read
+  // (the error names it).
   static absl::StatusOr<std::unique_ptr<Client>> Create(const std::string& target, const ClientOptions& options = {});
 
   // Opens a Track stream with `config` as its first message (see TrackStream).
@@ -60,7 +63,8 @@ class Client {
   // `version` 0: every version.
   absl::StatusOr<v1::ModelStatus> UnloadModel(const std::string& name, int64_t version = 0);
 
-  // The channel the next call would use, for stubs this library does not wrap (e.g. Bench).
+  // The channel the next call would use, for stubs this library does not wrap (e.g. Bench); it
+  // carries the TLS credentials and the bearer token too.
   std::shared_ptr<grpc::Channel> NextChannel();
   const ClientOptions& options() const { return options_; }
 

@@ -14,6 +14,17 @@ absl::Status ClientOptions::Validate() const {
     return absl::InvalidArgumentError("reconnect backoff must satisfy 0 <= initial_backoff <= max_backoff");
   }
   if (reconnect.max_attempts < 0) return absl::InvalidArgumentError("reconnect.max_attempts must be >= 0");
+  if (tls.cert_file.empty() != tls.key_file.empty()) {
+    return absl::InvalidArgumentError("tls.cert_file and tls.key_file must be given together");
+  }
+  if (!bearer_token.empty() && !bearer_token_file.empty()) {
+    return absl::InvalidArgumentError("give bearer_token or bearer_token_file, not both");
+  }
+  for (char c : bearer_token) {
+    if (static_cast<unsigned char>(c) < 0x21 || static_cast<unsigned char>(c) > 0x7e) {
+      return absl::InvalidArgumentError("bearer_token must be printable ASCII without spaces");
+    }
+  }
   return absl::OkStatus();
 }
 

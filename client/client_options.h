@@ -1,5 +1,6 @@
-// Options of the headtrack client library: deadlines, message size, load balancing and the track
-// stream's reconnection policy. Every default is documented where it is declared.
+// Options of the headtrack client library: deadlines, message size, load balancing, the track
+// stream's reconnection policy, TLS and the bearer token. Every default is documented where it is
+// declared.
 // Thread safety: a plain value.
 // Errors: Validate() returns InvalidArgument naming the bad field.
 #ifndef HEADTRACK_CLIENT_CLIENT_OPTIONS_H_
@@ -23,6 +24,24 @@ struct ReconnectOptions {
   int max_attempts = 20;
 };
 
+struct TlsOptions {
+  // Connect with TLS. Also implied by setting any field below.
+  bool enabled = false;
+  // PEM CAs that sign the server's certificate; empty: gRPC's default roots (the system's).
+  std::string root_ca_file;
+  // Mutual TLS: this client's PEM certificate chain and unencrypted key, both or neither.
+  std::string cert_file;
+  std::string key_file;
+  // Verify the server's certificate against this name instead of the target's host, e.g. a
+  // Service name when dialing a pod's IP.
+  std::string server_name_override;
+
+  bool active() const {
+    return enabled || !root_ca_file.empty() || !cert_file.empty() || !key_file.empty() ||
+           !server_name_override.empty();
+  }
+};
+
 struct ClientOptions {
   // Deadline of every unary call (TrackFrame, model calls).
   absl::Duration rpc_timeout = absl::Seconds(10);
@@ -36,6 +55,13 @@ struct ClientOptions {
   // Frames a Track stream may have unanswered; Send() blocks beyond this (backpressure).
   int max_frames_in_flight = 16;
   ReconnectOptions reconnect;
+  TlsOptions tls;
+  // Sent as "authorization: Bearer <token>" metadata on every call the client makes, including
+  // re-opened Track streams and calls on NextChannel(). Either the token itself or a file holding it
+  // (whitespace trimmed, read by Client::Create); at most one of the two. Without TLS the token
+  // crosses the network in plaintext.
+  std::string bearer_token;
+  std::string bearer_token_file;
 
   absl::Status Validate() const;
 };

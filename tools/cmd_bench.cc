@@ -21,6 +21,7 @@
 #include "core/sim/presets.h"
 #include "proto/headtrack.grpc.pb.h"
 #include "tools/cli_util.h"
+#include "tools/cmd_remote.h"
 #include "tools/command.h"
 #include "tools/flags.h"
 
@@ -46,7 +47,7 @@ flags:
   --server-pid PID     read the server's CPU time and RSS from /proc (same machine only)
   --no-echo            skip the echo baseline
   --model-name NAME    model to track with (default "default")
-  --json FILE          also write the results as JSON)";
+  --json FILE          also write the results as JSON)" HT_REMOTE_SECURITY_USAGE;
 
 struct ProcStats {
   double cpu_s = 0;
@@ -238,6 +239,7 @@ int RunBench(const std::vector<std::string>& args) {
   FlagParser flags;
   flags.Value("server").Value("streams").Value("fps").Value("seconds").Value("size").Value("in-flight");
   flags.Value("server-pid").Value("model-name").Value("json").Bool("no-echo");
+  DeclareRemoteSecurityFlags(flags);
   if (auto s = flags.Parse(args); !s.ok()) return Usage("bench", std::string(s.message()), kUsage);
   if (!flags.Has("server")) return Usage("bench", "--server HOST:PORT is required", kUsage);
   auto streams = flags.GetInt("streams", 1);
@@ -275,7 +277,9 @@ int RunBench(const std::vector<std::string>& args) {
   client::ClientOptions copt;
   copt.max_frames_in_flight = *in_flight;
   copt.reconnect.enabled = false;
-  auto client = client::Client::Create(flags.Get("server"), copt);
+  auto secured = ClientOptionsFromFlags(flags, copt);
+  if (!secured.ok()) return Usage("bench", std::string(secured.status().message()), kUsage);
+  auto client = client::Client::Create(flags.Get("server"), *secured);
   if (!client.ok()) return Fail("bench", client.status());
   v1::StreamConfig config;
   config.set_model_name(flags.Get("model-name", "default"));

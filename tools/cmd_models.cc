@@ -3,6 +3,7 @@
 #include <vector>
 
 #include "tools/cli_util.h"
+#include "tools/cmd_remote.h"
 #include "tools/command.h"
 #include "tools/flags.h"
 
@@ -19,11 +20,12 @@ shows one model's metadata, or loads / unloads a model from the server's reposit
 
 flags:
   --server HOST:PORT    the headtrackd server (required)
-  --version N           get: that version instead of the latest; unload: only that version)";
+  --version N           get: that version instead of the latest; unload: only that version)" HT_REMOTE_SECURITY_USAGE;
 
 int RunModels(const std::vector<std::string>& args) {
   FlagParser flags;
   flags.Value("server").Value("version");
+  DeclareRemoteSecurityFlags(flags);
   if (auto s = flags.Parse(args); !s.ok()) return Usage("models", std::string(s.message()), kUsage);
   if (!flags.Has("server")) return Usage("models", "--server HOST:PORT is required", kUsage);
   const std::vector<std::string>& p = flags.positionals();

@@ -12,6 +12,7 @@
 #include "core/sequence.h"
 #include "core/types.h"
 #include "tools/cli_util.h"
+#include "tools/cmd_remote.h"
 #include "tools/flags.h"
 #include "tools/progress.h"
 
@@ -70,7 +71,27 @@ void PrintStatus(const v1::ModelStatus& m) {
   }
 }
 
+// A client for --server with the security flags.
+absl::StatusOr<std::unique_ptr<client::Client>> Connect(const FlagParser& flags) {
+  absl::StatusOr<client::ClientOptions> options = ClientOptionsFromFlags(flags);
+  if (!options.ok()) return options.status();
+  return client::Client::Create(flags.Get("server"), *options);
+}
+
 }  // namespace
+
+absl::StatusOr<client::ClientOptions> ClientOptionsFromFlags(const FlagParser& flags, client::ClientOptions options) {
+  if (flags.Has("tls-cert") != flags.Has("tls-key")) {
+    return absl::InvalidArgumentError("--tls-cert and --tls-key go together");
+  }
+  options.tls.enabled = flags.GetBool("tls");
+  options.tls.root_ca_file = flags.Get("tls-ca");
+  options.tls.cert_file = flags.Get("tls-cert");
+  options.tls.key_file = flags.Get("tls-key");
+  options.tls.server_name_override = flags.Get("tls-server-name");
+  options.bearer_token_file = flags.Get("token-file");
+  return options;
+}
 
 int RunRemoteTrack(const FlagParser& flags) {
   if (flags.Has("mode") && flags.Get("mode") != "full") {
@@ -80,7 +101,7 @@ int RunRemoteTrack(const FlagParser& flags) {
   auto reader = SequenceReader::Open(flags.positionals()[0]);
   if (!reader.ok()) return Fail("track", reader.status());
   const SequenceInfo& info = reader->info();
-  auto client = client::Client::Create(flags.Get("server"));
+  auto client = Connect(flags);
   if (!client.ok()) return Fail("track", client.status());
 
   v1::StreamConfig config;
@@ -161,7 +182,7 @@ int RunRemoteTrain(const FlagParser& flags) {
   if (flags.Has("out")) {
     std::fprintf(stderr, "train: with --server the model is published on the server; --out is ignored\n");
   }
-  auto client = client::Client::Create(flags.Get("server"));
+  auto client = Connect(flags);
   if (!client.ok()) return Fail("train", client.status());
   Progress progress("train");
   auto summary = (*client)->Train(config, flags.positionals(), [&](const v1::TrainProgress& p) {
@@ -186,7 +207,7 @@ int RunRemoteModels(const FlagParser& flags) {
   const std::string action = args.empty() ? "list" : args[0];
   auto version = flags.GetInt("version", 0);
   if (!version.ok()) return Fail("models", version.status());
-  auto client = client::Client::Create(flags.Get("server"));
+  auto client = Connect(flags);
   if (!client.ok()) return Fail("models", client.status());
   if (action == "list") {
     auto list = (*client)->ListModels();

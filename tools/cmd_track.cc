@@ -6,6 +6,7 @@
 #include "core/sequence.h"
 #include "core/track_sequence.h"
 #include "tools/cli_util.h"
+#include "tools/cmd_remote.h"
 #include "tools/command.h"
 #include "tools/flags.h"
 #include "tools/progress.h"
@@ -27,11 +28,12 @@ flags:
   --model-name NAME     server-side model name (default "default")
   --out RESULTS.csv     results file to write (required)
   --smoothing           one-euro smoothing of the window and 3D centre
-  --mode M              full (default), nearest or no-correlation (ablations))";
+  --mode M              full (default), nearest or no-correlation (ablations))" HT_REMOTE_SECURITY_USAGE;
 
 int RunTrack(const std::vector<std::string>& args) {
   FlagParser flags;
   flags.Value("model").Value("out").Value("server").Value("model-name").Value("mode").Bool("smoothing");
+  DeclareRemoteSecurityFlags(flags);
   if (auto s = flags.Parse(args); !s.ok()) return Usage("track", std::string(s.message()), kUsage);
   if (!flags.Has("out")) return Usage("track", "--out RESULTS.csv is required", kUsage);
   if (flags.positionals().size() != 1) return Usage("track", "give exactly one SEQ_DIR", kUsage);

@@ -5,6 +5,7 @@
 #include "absl/strings/str_format.h"
 #include "core/trainer.h"
 #include "tools/cli_util.h"
+#include "tools/cmd_remote.h"
 #include "tools/command.h"
 #include "tools/flags.h"
 #include "tools/progress.h"
@@ -29,12 +30,13 @@ flags:
   --no-mirror              do not also learn left-right mirrored frames
   --threads N              worker threads (default: all cores)
   --seed N                 k-means seed (default 1)
-  --server HOST:PORT       train on a headtrackd server instead (sequence dirs are streamed))";
+  --server HOST:PORT       train on a headtrackd server instead (sequence dirs are streamed))" HT_REMOTE_SECURITY_USAGE;
 
 int RunTrain(const std::vector<std::string>& args) {
   FlagParser flags;
   flags.Value("out").Value("working-size").Value("exclude-subject", true).Value("grid-px").Value("depth-bin-m");
   flags.Value("min-members").Value("threads").Value("seed").Value("server").Value("model-name").Bool("no-mirror");
+  DeclareRemoteSecurityFlags(flags);
   if (auto s = flags.Parse(args); !s.ok()) return Usage("train", std::string(s.message()), kUsage);
   if (flags.Has("server")) {
     return RunRemoteTrain(flags);
