@@ -11,7 +11,7 @@ PACKAGES=(
   libeigen3-dev libabsl-dev prometheus-cpp-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   libpng-dev zlib1g-dev
-  prometheus curl procps
+  prometheus curl procps openssl
   clang libclang-rt-14-dev llvm
 )
 
