@@ -36,8 +36,16 @@ flags:
   --embedded-preset P           simulator preset of the built-in default model: paper (default,
                                 subjects s01-s06, a few seconds) or quick (under a second)
 
+security (all optional; see README "Security"):
+  --tls-cert FILE --tls-key FILE  serve TLS with this PEM certificate chain and unencrypted key
+  --tls-client-ca FILE          mutual TLS: require client certificates signed by these PEM CAs
+  --admin-token-file FILE       bearer token for Train, LoadModel, UnloadModel, ListModels, GetModel
+  --track-token-file FILE       bearer token for Track, TrackFrame and Bench.Echo (ListModels and
+                                GetModel take it too); tokens are read from files, never flags
+  --health-address HOST:PORT    plaintext port serving only grpc.health.v1 (for probes without TLS)
+
 Once serving it prints one line:
-  headtrackd ready grpc=HOST:PORT metrics=HOST:PORT|off models=NAME:VERSION,...|none)";
+  headtrackd ready grpc=HOST:PORT metrics=HOST:PORT|off [health=HOST:PORT] models=NAME:VERSION,...|none)";
 
 int UsageError(const std::string& message) {
   std::fprintf(stderr, "headtrackd: %s\n\n%s\n", message.c_str(), kUsage);
@@ -50,7 +58,8 @@ int main(int argc, char** argv) {
   const std::vector<std::string> value_flags = {
       "grpc-address",      "metrics-address", "model-repository",      "data-root",    "poll-interval-ms",
       "max-message-bytes", "drain-timeout-s", "max-connection-age-ms", "max-versions", "training-threads",
-      "embedded-preset",   "max-streams"};
+      "embedded-preset",   "max-streams",     "tls-cert",              "tls-key",      "tls-client-ca",
+      "admin-token-file",  "track-token-file", "health-address"};
   std::map<std::string, std::string> flags;
   for (int i = 1; i < argc; ++i) {
     std::string arg = argv[i];
@@ -88,6 +97,15 @@ int main(int argc, char** argv) {
   if (flags.count("model-repository") > 0) options.model_repository = flags["model-repository"];
   if (flags.count("data-root") > 0) options.data_root = flags["data-root"];
   if (flags.count("embedded-preset") > 0) options.embedded_preset = flags["embedded-preset"];
+  for (const auto& [name, field] : std::vector<std::pair<std::string, std::string*>>{
+           {"tls-cert", &options.tls_cert_file},
+           {"tls-key", &options.tls_key_file},
+           {"tls-client-ca", &options.tls_client_ca_file},
+           {"admin-token-file", &options.admin_token_file},
+           {"track-token-file", &options.track_token_file},
+           {"health-address", &options.health_address}}) {
+    if (flags.count(name) > 0) *field = flags[name];
+  }
   if (flags.count("drain-timeout-s") > 0 && !absl::SimpleAtod(flags["drain-timeout-s"], &options.drain_timeout_s)) {
     return UsageError("--drain-timeout-s needs a number");
   }
@@ -99,6 +117,14 @@ int main(int argc, char** argv) {
                                                  {"training-threads", &options.training_threads},
                                                  {"max-streams", &options.max_streams}}) {
     if (!get_int(name, field)) return UsageError(absl::StrCat("--", name, " needs an integer"));
+  }
+
+  if ((!options.admin_token_file.empty() || !options.track_token_file.empty()) && options.tls_cert_file.empty()) {
+    std::fprintf(stderr, "headtrackd: warning: bearer tokens without --tls-cert cross the network in plaintext\n");
+  }
+  if (!options.track_token_file.empty() && options.admin_token_file.empty()) {
+    std::fprintf(stderr, "headtrackd: warning: --track-token-file without --admin-token-file leaves Train, "
+                         "LoadModel and UnloadModel open\n");
   }
 
   // Signals are taken synchronously by this thread; every thread started later inherits the mask.

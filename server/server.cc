@@ -1,5 +1,6 @@
 #include "server/server.h"
 
+#include <grpcpp/generic/async_generic_service.h>
 #include <grpcpp/health_check_service_interface.h>
 
 #include <algorithm>
@@ -10,6 +11,8 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_join.h"
 #include "core/status_macros.h"
+#include "server/auth.h"
+#include "server/auth_tls.h"
 #include "server/background_loader.h"
 #include "server/bench_service.h"
 #include "server/drain_registry.h"
@@ -30,6 +33,20 @@ std::string WithPort(const std::string& address, int port) {
   return absl::StrCat(colon == std::string::npos ? address : address.substr(0, colon), ":", port);
 }
 
+// Everything on the health port but grpc.health.v1 (which gRPC registers by itself). Also what
+// makes that server valid: gRPC refuses to build a server without any service of its own.
+class HealthPortOnly final : public grpc::CallbackGenericService {
+ public:
+  grpc::ServerGenericBidiReactor* CreateReactor(grpc::GenericCallbackServerContext*) override {
+    class Refused : public grpc::ServerGenericBidiReactor {
+     public:
+      Refused() { Finish(grpc::Status(grpc::StatusCode::UNIMPLEMENTED, "this port serves only grpc.health.v1")); }
+      void OnDone() override { delete this; }
+    };
+    return new Refused;
+  }
+};
+
 }  // namespace
 
 absl::Status ServerOptions::Validate() const {
@@ -47,11 +64,31 @@ absl::Status ServerOptions::Validate() const {
   if (training_threads < 1) return absl::InvalidArgumentError("--training-threads must be >= 1");
   if (max_upload_bytes < 1) return absl::InvalidArgumentError("max_upload_bytes must be positive");
   if (max_streams < 0) return absl::InvalidArgumentError("--max-streams must be >= 0");
+  if (!health_address.empty() && health_address.rfind(':') == std::string::npos) {
+    return absl::InvalidArgumentError(absl::StrCat("--health-address must be HOST:PORT, got \"", health_address, "\""));
+  }
+  if (tls_cert_file.empty() != tls_key_file.empty()) {
+    return absl::InvalidArgumentError("--tls-cert and --tls-key must be given together");
+  }
+  if (!tls_client_ca_file.empty() && tls_cert_file.empty()) {
+    return absl::InvalidArgumentError("--tls-client-ca needs --tls-cert and --tls-key");
+  }
   return absl::OkStatus();
 }
 
 absl::StatusOr<std::unique_ptr<HeadtrackServer>> HeadtrackServer::Start(ServerOptions options) {
   HT_RETURN_IF_ERROR(options.Validate());
+  // Credentials and tokens first: a bad file stops the start before anything listens.
+  HT_ASSIGN_OR_RETURN(
+      std::shared_ptr<grpc::ServerCredentials> credentials,
+      MakeServerCredentials(TlsFiles{options.tls_cert_file, options.tls_key_file, options.tls_client_ca_file}));
+  std::string admin_token, track_token;
+  if (!options.admin_token_file.empty()) {
+    HT_ASSIGN_OR_RETURN(admin_token, ReadTokenFile("--admin-token-file", options.admin_token_file));
+  }
+  if (!options.track_token_file.empty()) {
+    HT_ASSIGN_OR_RETURN(track_token, ReadTokenFile("--track-token-file", options.track_token_file));
+  }
   std::unique_ptr<HeadtrackServer> s(new HeadtrackServer());
   s->options_ = options;
   HT_ASSIGN_OR_RETURN(s->metrics_, Metrics::Create(options.metrics_address));
@@ -80,10 +117,21 @@ absl::StatusOr<std::unique_ptr<HeadtrackServer>> HeadtrackServer::Start(ServerOp
   deps.streams = s->streams_.get();
   s->service_ = std::make_unique<HeadTrackerService>(deps);
   s->bench_ = std::make_unique<BenchService>(s->metrics_.get());
+  s->authorizer_ = std::make_unique<TokenAuthorizer>(std::move(admin_token), std::move(track_token));
+  grpc::Service* head_tracker = s->service_.get();
+  grpc::Service* bench = s->bench_.get();
+  if (s->authorizer_->enabled()) {
+    s->authorized_service_ =
+        std::make_unique<AuthorizedHeadTrackerService>(s->service_.get(), s->authorizer_.get(), s->metrics_.get());
+    s->authorized_bench_ =
+        std::make_unique<AuthorizedBenchService>(s->bench_.get(), s->authorizer_.get(), s->metrics_.get());
+    head_tracker = s->authorized_service_.get();
+    bench = s->authorized_bench_.get();
+  }
 
   grpc::EnableDefaultHealthCheckService(true);
   grpc::ServerBuilder builder;
-  builder.AddListeningPort(options.grpc_address, grpc::InsecureServerCredentials(), &s->grpc_port_);
+  builder.AddListeningPort(options.grpc_address, credentials, &s->grpc_port_);
   builder.SetMaxReceiveMessageSize(options.max_message_bytes);
   builder.SetMaxSendMessageSize(options.max_message_bytes);
   if (options.max_connection_age_ms > 0) {
@@ -91,17 +139,28 @@ absl::StatusOr<std::unique_ptr<HeadtrackServer>> HeadtrackServer::Start(ServerOp
     // Streams on an aged connection get the drain deadline to finish before it is closed.
     builder.AddChannelArgument(GRPC_ARG_MAX_CONNECTION_AGE_GRACE_MS, static_cast<int>(options.drain_timeout_s * 1000));
   }
-  builder.RegisterService(s->service_.get());
-  builder.RegisterService(s->bench_.get());
+  builder.RegisterService(head_tracker);
+  builder.RegisterService(bench);
   s->server_ = builder.BuildAndStart();
   if (s->server_ == nullptr || s->grpc_port_ == 0) {
     return absl::UnavailableError(absl::StrCat("cannot listen on ", options.grpc_address));
   }
   s->grpc_address_ = WithPort(options.grpc_address, s->grpc_port_);
+  if (!options.health_address.empty()) {
+    // A server of its own: gRPC adds the default health service; every other method is refused.
+    s->health_only_ = std::make_unique<HealthPortOnly>();
+    grpc::ServerBuilder health_builder;
+    int port = 0;
+    health_builder.AddListeningPort(options.health_address, grpc::InsecureServerCredentials(), &port);
+    health_builder.RegisterCallbackGenericService(s->health_only_.get());
+    s->health_server_ = health_builder.BuildAndStart();
+    if (s->health_server_ == nullptr || port == 0) {
+      return absl::UnavailableError(absl::StrCat("cannot listen on ", options.health_address));
+    }
+    s->health_address_ = WithPort(options.health_address, port);
+  }
   // Not ready until a model serves (the default health service would say SERVING for "").
-  grpc::HealthCheckServiceInterface* health = s->server_->GetHealthCheckService();
-  health->SetServingStatus(false);
-  health->SetServingStatus(kServiceName, false);
+  s->SetHealth(false);
 
   HeadtrackServer* self = s.get();
   s->repository_->SetOnChange([self] { self->OnModelsChanged(); });
@@ -135,7 +194,12 @@ absl::StatusOr<std::unique_ptr<HeadtrackServer>> HeadtrackServer::Start(ServerOp
 HeadtrackServer::~HeadtrackServer() {
   Shutdown();
   // The exposer (inside metrics_) goes first, then the rest in reverse order of creation.
+  health_server_.reset();
+  health_only_.reset();
   server_.reset();
+  authorized_bench_.reset();
+  authorized_service_.reset();
+  authorizer_.reset();
   bench_.reset();
   service_.reset();
   loader_.reset();
@@ -162,10 +226,16 @@ void HeadtrackServer::OnModelsChanged() {
     shut = shut_down_;
   }
   if (shut || server_ == nullptr) return;
-  const bool serving = !versions.empty();
-  grpc::HealthCheckServiceInterface* health = server_->GetHealthCheckService();
-  health->SetServingStatus(serving);
-  health->SetServingStatus(kServiceName, serving);
+  SetHealth(!versions.empty());
+}
+
+void HeadtrackServer::SetHealth(bool serving) {
+  for (grpc::Server* server : {server_.get(), health_server_.get()}) {
+    if (server == nullptr) continue;
+    grpc::HealthCheckServiceInterface* health = server->GetHealthCheckService();
+    health->SetServingStatus(serving);
+    health->SetServingStatus(kServiceName, serving);
+  }
 }
 
 std::string HeadtrackServer::ReadyLine() const {
@@ -177,6 +247,7 @@ std::string HeadtrackServer::ReadyLine() const {
   for (const auto& [name, version] : latest) models.push_back(absl::StrCat(name, ":", version));
   const std::string& metrics = metrics_->bound_address();
   return absl::StrCat("headtrackd ready grpc=", grpc_address_, " metrics=", metrics.empty() ? "off" : metrics,
+                      health_address_.empty() ? "" : absl::StrCat(" health=", health_address_),
                       " models=", models.empty() ? "none" : absl::StrJoin(models, ","));
 }
 
@@ -189,11 +260,13 @@ void HeadtrackServer::Shutdown() {
   if (server_ != nullptr) {
     // Health first, so probes and balancers stop sending here; it stays NOT_SERVING from now on.
     server_->GetHealthCheckService()->Shutdown();
+    if (health_server_ != nullptr) health_server_->GetHealthCheckService()->Shutdown();
     drain_->DrainAll();
     runner_->CancelAll();
     const auto deadline = std::chrono::system_clock::now() +
                           std::chrono::milliseconds(static_cast<int64_t>(options_.drain_timeout_s * 1000));
     server_->Shutdown(deadline);
+    if (health_server_ != nullptr) health_server_->Shutdown(deadline);
   }
   loader_->Stop();
   runner_->Stop();

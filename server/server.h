@@ -1,8 +1,12 @@
 // A running headtrackd: the gRPC server (HeadTracker and Bench services, standard health), the
-// metrics endpoint, the model repository with its poller, and the training runner.
+// metrics endpoint, the model repository with its poller, and the training runner. Optionally
+// TLS or mutual TLS on the gRPC port (auth_tls.h), bearer tokens for tracking and for model
+// management (auth.h), and a plaintext port that serves only grpc.health.v1 for probes that cannot
+// speak TLS (Kubernetes' native gRPC probes).
 // Thread safety: Start() and Shutdown() from one controlling thread; the accessors are thread-safe.
-// Errors: Start() returns InvalidArgument for bad options, Unavailable when an address cannot be
-// bound; WaitUntilReady() returns the embedded model's training error.
+// Errors: Start() returns InvalidArgument for bad options or an unusable certificate, key or
+// token file (naming it), Unavailable when an address cannot be bound; WaitUntilReady() returns
+// the embedded model's training error.
 #ifndef HEADTRACK_SERVER_SERVER_H_
 #define HEADTRACK_SERVER_SERVER_H_
 
@@ -19,6 +23,8 @@
 
 namespace headtrack::server {
 
+class AuthorizedBenchService;
+class AuthorizedHeadTrackerService;
 class BackgroundLoader;
 class BenchService;
 class DrainRegistry;
@@ -26,6 +32,7 @@ class HeadTrackerService;
 class Metrics;
 class ModelRepository;
 class StreamLimiter;
+class TokenAuthorizer;
 class TrainingRunner;
 
 struct ServerOptions {
@@ -58,6 +65,18 @@ struct ServerOptions {
   int64_t max_upload_bytes = int64_t{1} << 30;
   // Open Track streams; the next one ends at once with RESOURCE_EXHAUSTED. 0 means no limit.
   int max_streams = 0;
+  // TLS on grpc_address: the PEM certificate chain and its unencrypted key; both empty serve
+  // plaintext. With tls_client_ca_file (PEM CAs), clients must present a certificate they signed.
+  std::string tls_cert_file;
+  std::string tls_key_file;
+  std::string tls_client_ca_file;
+  // Files holding the bearer tokens (whitespace trimmed) of model management and of tracking; an
+  // empty path leaves that role open. Which RPC takes which token: auth.h.
+  std::string admin_token_file;
+  std::string track_token_file;
+  // Plaintext address serving nothing but grpc.health.v1 (same statuses as the main port); port 0
+  // picks one; empty: none.
+  std::string health_address;
 
   absl::Status Validate() const;
 };
@@ -74,7 +93,10 @@ class HeadtrackServer {
   const std::string& grpc_address() const { return grpc_address_; }
   const std::string& metrics_address() const;
   int grpc_port() const { return grpc_port_; }
-  // "headtrackd ready grpc=HOST:PORT metrics=HOST:PORT|off models=NAME:VERSION,...|none"
+  // "" without a health port.
+  const std::string& health_address() const { return health_address_; }
+  // "headtrackd ready grpc=HOST:PORT metrics=HOST:PORT|off [health=HOST:PORT] models=NAME:VERSION,...|none"
+  // (health= only with a health port).
   std::string ReadyLine() const;
 
   ModelRepository& repository() { return *repository_; }
@@ -89,6 +111,8 @@ class HeadtrackServer {
  private:
   HeadtrackServer() = default;
   void OnModelsChanged();
+  // Both health services (main and health port), for "" and headtrack.v1.HeadTracker.
+  void SetHealth(bool serving);
 
   ServerOptions options_;
   std::unique_ptr<Metrics> metrics_;
@@ -99,9 +123,15 @@ class HeadtrackServer {
   std::unique_ptr<BackgroundLoader> loader_;
   std::unique_ptr<HeadTrackerService> service_;
   std::unique_ptr<BenchService> bench_;
+  std::unique_ptr<TokenAuthorizer> authorizer_;
+  std::unique_ptr<AuthorizedHeadTrackerService> authorized_service_;
+  std::unique_ptr<AuthorizedBenchService> authorized_bench_;
   std::unique_ptr<grpc::Server> server_;
+  std::unique_ptr<grpc::CallbackGenericService> health_only_;
+  std::unique_ptr<grpc::Server> health_server_;
   std::string grpc_address_;
   int grpc_port_ = 0;
+  std::string health_address_;
 
   absl::Notification ready_;
   absl::Mutex mu_;

@@ -29,6 +29,44 @@ bool IsContainedRelativePath(const std::string& path) {
   return true;
 }
 
+// Whether `path` is `root` or below it; both already canonical.
+bool IsWithin(const std::filesystem::path& root, const std::filesystem::path& path) {
+  auto r = root.begin();
+  for (auto p = path.begin(); r != root.end(); ++r, ++p) {
+    if (r->empty()) continue;  // a trailing separator
+    if (p == path.end() || *p != *r) return false;
+  }
+  return true;
+}
+
+// `dir` is `root`/`rel` with `rel` already free of ".." and absolute parts. Symbolic links may
+// still lead out of the root: the directory itself, or anything inside it, resolved through every
+// link, must stay below the resolved root.
+absl::Status CheckResolvesInsideRoot(const std::string& root, const std::string& dir, const std::string& rel) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  const fs::path real_root = fs::canonical(root, ec);
+  if (ec) {
+    return absl::FailedPreconditionError(absl::StrCat("the data root ", root, " cannot be resolved: ", ec.message()));
+  }
+  const absl::Status escapes = absl::PermissionDeniedError(
+      absl::StrCat("sequence \"", rel, "\" leads outside the data root through a symbolic link"));
+  const fs::path real_dir = fs::canonical(dir, ec);
+  if (ec || !IsWithin(real_root, real_dir)) return escapes;
+  for (fs::recursive_directory_iterator it(dir, ec), end; !ec && it != end; it.increment(ec)) {
+    if (!it->is_symlink(ec)) continue;
+    const fs::path target = fs::canonical(it->path(), ec);
+    // A dangling link is left to the sequence reader, which reports the missing file.
+    if (ec) {
+      ec.clear();
+      continue;
+    }
+    if (!IsWithin(real_root, target)) return escapes;
+  }
+  if (ec) return absl::InternalError(absl::StrCat("cannot list sequence \"", rel, "\": ", ec.message()));
+  return absl::OkStatus();
+}
+
 // A scratch directory removed when the job ends.
 class ScratchDir {
  public:
@@ -158,6 +196,7 @@ absl::StatusOr<v1::TrainSummary> TrainingRunner::Run(TrainJob& job) {
     }
     const std::string dir = JoinPath(options_.data_root, rel);
     if (!IsDirectory(dir)) return absl::NotFoundError(absl::StrCat("the data root has no sequence \"", rel, "\""));
+    HT_RETURN_IF_ERROR(CheckResolvesInsideRoot(options_.data_root, dir, rel));
     dirs.push_back(dir);
   }
   std::optional<ScratchDir> scratch;

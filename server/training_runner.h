@@ -5,8 +5,9 @@
 // runner's thread; on_done is called exactly once per submitted job.
 // Errors: Submit() returns ResourceExhausted when the queue is full and Unavailable after Stop().
 // A job ends with InvalidArgument for a bad configuration or sequence, NotFound for a missing data
-// root sequence, FailedPrecondition for data root sequences without a --data-root, Cancelled when
-// cancelled, or core's training errors.
+// root sequence, PermissionDenied for one that a symbolic link leads out of the data root,
+// FailedPrecondition for data root sequences without a --data-root, Cancelled when cancelled, or
+// core's training errors.
 #ifndef HEADTRACK_SERVER_TRAINING_RUNNER_H_
 #define HEADTRACK_SERVER_TRAINING_RUNNER_H_
 
