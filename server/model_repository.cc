@@ -97,6 +97,8 @@ bool ModelRepository::IsValidModelName(const std::string& name) {
 }
 
 absl::StatusOr<ServedModel> ModelRepository::Resolve(const std::string& name, int64_t version) const {
+  if (!IsValidModelName(name)) return absl::InvalidArgumentError(absl::StrCat("bad model name \"", name, "\""));
+  if (version < 0) return absl::InvalidArgumentError(absl::StrCat("bad version ", version, " (0 means the latest)"));
   absl::ReaderMutexLock lock(&mu_);
   auto it = models_.find(name);
   if (it == models_.end()) return absl::NotFoundError(absl::StrCat("unknown model \"", name, "\""));
@@ -136,6 +138,7 @@ std::vector<ModelStatus> ModelRepository::List() const {
 }
 
 absl::StatusOr<ModelStatus> ModelRepository::GetStatus(const std::string& name) const {
+  if (!IsValidModelName(name)) return absl::InvalidArgumentError(absl::StrCat("bad model name \"", name, "\""));
   absl::ReaderMutexLock lock(&mu_);
   auto it = models_.find(name);
   if (it == models_.end()) return absl::NotFoundError(absl::StrCat("unknown model \"", name, "\""));
@@ -309,6 +312,8 @@ absl::Status ModelRepository::LoadModel(const std::string& name) {
 }
 
 absl::Status ModelRepository::UnloadModel(const std::string& name, int64_t version) {
+  if (!IsValidModelName(name)) return absl::InvalidArgumentError(absl::StrCat("bad model name \"", name, "\""));
+  if (version < 0) return absl::InvalidArgumentError(absl::StrCat("bad version ", version, " (0 means every version)"));
   {
     absl::MutexLock io(&io_mu_);
     absl::MutexLock lock(&mu_);

@@ -4,7 +4,8 @@
 // Thread safety: all methods are thread-safe. Resolve() and List() only take a short reader lock, so
 // they never wait for a load; Poll(), LoadModel() and Publish() do file I/O and must run off the
 // serving threads.
-// Errors: NotFound for an unknown model or version, InvalidArgument for a bad model name,
+// Errors: NotFound for an unknown model or version, InvalidArgument for a bad model name (checked
+// before any lookup or file access) or a negative version,
 // FailedPrecondition for a repository operation without a root, and the file errors of core.
 #ifndef HEADTRACK_SERVER_MODEL_REPOSITORY_H_
 #define HEADTRACK_SERVER_MODEL_REPOSITORY_H_

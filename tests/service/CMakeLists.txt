@@ -24,3 +24,16 @@ target_compile_definitions(service_tests PRIVATE
 # The subprocess tests run the real binaries.
 add_dependencies(service_tests headtrackd headtrack)
 gtest_discover_tests(service_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+
+# soak_tests: the bounded soak (about 2 minutes under CI=true), run alone so that its load does not
+# slow the other tests and their load does not disturb its memory figures.
+add_executable(soak_tests soak/soak_test.cc service_test_util.cc)
+target_include_directories(soak_tests PRIVATE ${PROJECT_SOURCE_DIR})
+target_link_libraries(soak_tests PRIVATE
+  headtrack::server headtrack::client headtrack::core service_test_protos
+  GTest::gtest GTest::gtest_main)
+target_compile_definitions(soak_tests PRIVATE
+  HEADTRACK_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  HEADTRACK_BIN_DIR="${CMAKE_RUNTIME_OUTPUT_DIRECTORY}")
+add_dependencies(soak_tests headtrackd)
+gtest_discover_tests(soak_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600 RUN_SERIAL TRUE LABELS soak)

@@ -14,10 +14,13 @@
 #include <filesystem>
 #include <thread>
 
+#include "absl/strings/ascii.h"
 #include "absl/strings/match.h"
 #include "absl/strings/numbers.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_split.h"
+#include "absl/strings/strip.h"
+#include "core/file_util.h"
 #include "core/sim/simulator.h"
 #include "core/trainer.h"
 
@@ -266,6 +269,54 @@ absl::StatusOr<int> Subprocess::Wait(std::chrono::milliseconds timeout) {
   if (!ok) return absl::DeadlineExceededError("the subprocess did not exit in time");
   exited_ = true;
   return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+}
+
+absl::StatusOr<Headtrackd> StartHeadtrackd(const std::vector<std::string>& flags) {
+  std::vector<std::string> argv = {std::string(HEADTRACK_BIN_DIR) + "/headtrackd", "--grpc-address", "127.0.0.1:0",
+                                   "--metrics-address", "127.0.0.1:0"};
+  argv.insert(argv.end(), flags.begin(), flags.end());
+  Headtrackd d;
+  auto process = Subprocess::Start(argv);
+  if (!process.ok()) return process.status();
+  d.process = *std::move(process);
+  auto line = d.process->ReadLine(std::chrono::seconds(120));
+  if (!line.ok()) return line.status();
+  // headtrackd ready grpc=HOST:PORT metrics=HOST:PORT models=...
+  for (absl::string_view part : absl::StrSplit(*line, ' ')) {
+    if (absl::ConsumePrefix(&part, "grpc=")) d.grpc_address = std::string(part);
+    if (absl::ConsumePrefix(&part, "metrics=")) d.metrics_address = std::string(part);
+  }
+  if (d.grpc_address.empty()) return absl::InternalError(absl::StrCat("unexpected ready line: ", *line));
+  return d;
+}
+
+absl::StatusOr<double> ScrapeMetricSum(const std::string& host_port, const std::string& metric) {
+  auto body = HttpGet(host_port, "/metrics");
+  if (!body.ok()) return body.status();
+  double sum = 0;
+  bool found = false;
+  for (absl::string_view line : absl::StrSplit(*body, '\n')) {
+    if (!absl::ConsumePrefix(&line, metric)) continue;
+    if (line.empty() || (line[0] != ' ' && line[0] != '{')) continue;  // a longer name
+    const size_t space = line.rfind(' ');
+    double value = 0;
+    if (space == absl::string_view::npos || !absl::SimpleAtod(line.substr(space + 1), &value)) continue;
+    sum += value;
+    found = true;
+  }
+  if (!found) return absl::NotFoundError(absl::StrCat("no sample of ", metric));
+  return sum;
+}
+
+int64_t ProcStatusKb(pid_t pid, const std::string& field) {
+  auto text = ReadFileToString(absl::StrCat("/proc/", pid, "/status"));
+  if (!text.ok()) return -1;
+  for (absl::string_view line : absl::StrSplit(*text, '\n')) {
+    if (!absl::ConsumePrefix(&line, field + ":")) continue;
+    int64_t kb = 0;
+    if (absl::SimpleAtoi(absl::StripSuffix(absl::StripAsciiWhitespace(line), " kB"), &kb)) return kb;
+  }
+  return -1;
 }
 
 }  // namespace headtrack::testing

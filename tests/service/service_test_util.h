@@ -75,6 +75,7 @@ class Subprocess {
   void Signal(int signo);
   // Waits for exit; the exit code, or DeadlineExceeded.
   absl::StatusOr<int> Wait(std::chrono::milliseconds timeout);
+  pid_t pid() const { return pid_; }
 
  private:
   pid_t pid_ = -1;
@@ -82,6 +83,21 @@ class Subprocess {
   std::string buffer_;
   bool exited_ = false;
 };
+
+// A headtrackd child process on 127.0.0.1 port 0 (gRPC and metrics), started with `flags` and
+// past its ready line.
+struct Headtrackd {
+  std::unique_ptr<Subprocess> process;
+  std::string grpc_address;
+  std::string metrics_address;
+};
+absl::StatusOr<Headtrackd> StartHeadtrackd(const std::vector<std::string>& flags);
+
+// The sum of every sample of `metric` (any labels) in a Prometheus text scrape of `host_port`.
+absl::StatusOr<double> ScrapeMetricSum(const std::string& host_port, const std::string& metric);
+
+// A /proc/<pid>/status field in kB ("VmRSS", "VmHWM"), or -1.
+int64_t ProcStatusKb(pid_t pid, const std::string& field);
 
 }  // namespace headtrack::testing
 
