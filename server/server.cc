@@ -64,6 +64,9 @@ absl::Status ServerOptions::Validate() const {
   if (training_threads < 1) return absl::InvalidArgumentError("--training-threads must be >= 1");
   if (max_upload_bytes < 1) return absl::InvalidArgumentError("max_upload_bytes must be positive");
   if (max_streams < 0) return absl::InvalidArgumentError("--max-streams must be >= 0");
+  if (stream_window_bytes != 0 && stream_window_bytes < 65535) {
+    return absl::InvalidArgumentError("--stream-window-bytes must be 0 or at least 65535");
+  }
   if (!health_address.empty() && health_address.rfind(':') == std::string::npos) {
     return absl::InvalidArgumentError(absl::StrCat("--health-address must be HOST:PORT, got \"", health_address, "\""));
   }
@@ -134,6 +137,12 @@ absl::StatusOr<std::unique_ptr<HeadtrackServer>> HeadtrackServer::Start(ServerOp
   builder.AddListeningPort(options.grpc_address, credentials, &s->grpc_port_);
   builder.SetMaxReceiveMessageSize(options.max_message_bytes);
   builder.SetMaxSendMessageSize(options.max_message_bytes);
+  // A fixed inbound window per stream instead of gRPC's window growth (BDP probing), which let a
+  // client that stops reading answers park tens of MB of frames in the server per stream.
+  if (options.stream_window_bytes > 0) {
+    builder.AddChannelArgument(GRPC_ARG_HTTP2_BDP_PROBE, 0);
+    builder.AddChannelArgument(GRPC_ARG_HTTP2_STREAM_LOOKAHEAD_BYTES, options.stream_window_bytes);
+  }
   if (options.max_connection_age_ms > 0) {
     builder.AddChannelArgument(GRPC_ARG_MAX_CONNECTION_AGE_MS, options.max_connection_age_ms);
     // Streams on an aged connection get the drain deadline to finish before it is closed.

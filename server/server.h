@@ -65,6 +65,10 @@ struct ServerOptions {
   int64_t max_upload_bytes = int64_t{1} << 30;
   // Open Track streams; the next one ends at once with RESOURCE_EXHAUSTED. 0 means no limit.
   int max_streams = 0;
+  // Inbound HTTP/2 flow-control window of each stream: the most a client can have in flight to
+  // the server on one stream, and so the frames a stream that stops reading can park in it.
+  // 0 lets gRPC grow windows without bound. The default holds 16 frames of 64x64 float32 metres.
+  int stream_window_bytes = 256 << 10;
   // TLS on grpc_address: the PEM certificate chain and its unencrypted key; both empty serve
   // plaintext. With tls_client_ca_file (PEM CAs), clients must present a certificate they signed.
   std::string tls_cert_file;

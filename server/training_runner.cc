@@ -11,6 +11,7 @@
 #include "absl/strings/ascii.h"
 #include "absl/strings/match.h"
 #include "absl/strings/str_cat.h"
+#include "absl/strings/str_replace.h"
 #include "absl/strings/str_split.h"
 #include "core/dataset.h"
 #include "core/file_util.h"
@@ -220,8 +221,15 @@ absl::StatusOr<v1::TrainSummary> TrainingRunner::Run(TrainJob& job) {
   for (size_t i = 0; i < dirs.size(); ++i) {
     if (job.cancel) return absl::CancelledError("training was cancelled");
     report("load", static_cast<int64_t>(i), static_cast<int64_t>(dirs.size()));
-    HT_ASSIGN_OR_RETURN(LabelledSequence seq, LoadSequence(dirs[i]));
-    sequences.push_back(std::move(seq));
+    absl::StatusOr<LabelledSequence> seq = LoadSequence(dirs[i]);
+    if (!seq.ok()) {
+      // Name files as the client knows them (sequence/labels.csv), not by the server's directories.
+      std::vector<std::pair<std::string, std::string>> prefixes;
+      if (!options_.data_root.empty()) prefixes.emplace_back(options_.data_root + "/", "");
+      if (scratch) prefixes.emplace_back(scratch->path() + "/", "");
+      return absl::Status(seq.status().code(), absl::StrReplaceAll(seq.status().message(), prefixes));
+    }
+    sequences.push_back(*std::move(seq));
   }
   report("load", static_cast<int64_t>(dirs.size()), static_cast<int64_t>(dirs.size()));
   std::vector<const LabelledSequence*> use;
