@@ -1,7 +1,10 @@
 # headtrackd with Prometheus and Grafana on one machine. From the repository root:
+#   deploy/gen-secrets.sh        # once: deploy/secrets/ with the CA, certificates and tokens
 #   docker compose -f deploy/docker-compose.yml up --build
-# gRPC on localhost:50051, metrics on localhost:9464, Prometheus on localhost:9090, Grafana on
-# localhost:3000 (dashboard "headtrack", anonymous viewer access).
+# gRPC with TLS and bearer tokens on localhost:50051, metrics (plaintext) on localhost:9464,
+# Prometheus on localhost:9090, Grafana on localhost:3000 (dashboard "headtrack", anonymous viewer).
+#   build/bin/headtrack models --server localhost:50051 --tls-ca deploy/secrets/ca.crt \
+#     --token-file deploy/secrets/admin-token
 name: headtrack
 
 services:
@@ -13,10 +16,23 @@ services:
     # No repository: the built-in "default" model is trained at startup. To serve a repository,
     # mount one on /models and add: --model-repository /models
     command: ["--grpc-address", "0.0.0.0:50051", "--metrics-address", "0.0.0.0:9464",
-              "--drain-timeout-s", "20", "--max-connection-age-ms", "300000"]
+              "--drain-timeout-s", "20", "--max-connection-age-ms", "300000",
+              "--tls-cert", "/run/secrets/tls_crt", "--tls-key", "/run/secrets/tls_key",
+              "--admin-token-file", "/run/secrets/admin_token", "--track-token-file", "/run/secrets/track_token",
+              "--health-address", "127.0.0.1:8081"]
+    # Mounted read-only under /run/secrets/.
+    secrets: [tls_crt, tls_key, admin_token, track_token]
     ports:
       - "50051:50051"
       - "9464:9464"
+    # The image's HEALTHCHECK probes the gRPC port in plaintext; with TLS there, probe the
+    # container-local plaintext health port instead.
+    healthcheck:
+      test: ["CMD", "headtrack-probe", "health", "127.0.0.1:8081", "--timeout-ms", "2000"]
+      interval: 10s
+      timeout: 3s
+      start_period: 60s
+      retries: 3
     stop_grace_period: 30s
     restart: unless-stopped
 
@@ -52,6 +68,17 @@ services:
     depends_on:
       - prometheus
     restart: unless-stopped
+
+# Files made by deploy/gen-secrets.sh (deploy/secrets/ is git-ignored).
+secrets:
+  tls_crt:
+    file: ./secrets/tls.crt
+  tls_key:
+    file: ./secrets/tls.key
+  admin_token:
+    file: ./secrets/admin-token
+  track_token:
+    file: ./secrets/track-token
 
 volumes:
   prometheus-data:

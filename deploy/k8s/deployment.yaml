@@ -53,6 +53,16 @@ spec:
             - --drain-timeout-s=$(DRAIN_TIMEOUT_S)
             - --max-versions=$(MAX_VERSIONS)
             - --training-threads=$(TRAINING_THREADS)
+            # TLS on the gRPC port and bearer tokens, from the Secrets mounted below (create them
+            # with deploy/gen-secrets.sh; see deploy/README.md). For mutual TLS add
+            # --tls-client-ca=/etc/headtrack/tls/ca.crt (clients then need a certificate it signed).
+            - --tls-cert=/etc/headtrack/tls/tls.crt
+            - --tls-key=/etc/headtrack/tls/tls.key
+            - --admin-token-file=/etc/headtrack/tokens/admin-token
+            - --track-token-file=/etc/headtrack/tokens/track-token
+            # Plaintext grpc.health.v1 and nothing else, for the kubelet's gRPC probes (which
+            # cannot speak TLS). Not part of the Service.
+            - --health-address=0.0.0.0:8081
           envFrom:
             - configMapRef:
                 name: headtrackd
@@ -63,23 +73,27 @@ spec:
             - name: metrics
               containerPort: 9464
               protocol: TCP
-          # Native gRPC probes (grpc.health.v1). headtrackd says SERVING only while a model
-          # version serves, and NOT_SERVING from the moment it starts draining.
+            - name: health
+              containerPort: 8081
+              protocol: TCP
+          # Native gRPC probes (grpc.health.v1) on the plaintext health port, which reports the
+          # same statuses as the TLS port: SERVING only while a model version serves, and
+          # NOT_SERVING from the moment it starts draining.
           startupProbe:
             grpc:
-              port: 50051
+              port: 8081
             periodSeconds: 5
             # Up to 10 minutes for the repository's first model (see the training Job).
             failureThreshold: 120
           readinessProbe:
             grpc:
-              port: 50051
+              port: 8081
               service: headtrack.v1.HeadTracker
             periodSeconds: 5
             failureThreshold: 2
           livenessProbe:
             grpc:
-              port: 50051
+              port: 8081
             periodSeconds: 10
             timeoutSeconds: 3
             failureThreshold: 6
@@ -102,6 +116,12 @@ spec:
               readOnly: true
             - name: tmp
               mountPath: /tmp
+            - name: tls
+              mountPath: /etc/headtrack/tls
+              readOnly: true
+            - name: tokens
+              mountPath: /etc/headtrack/tokens
+              readOnly: true
       volumes:
         - name: models
           persistentVolumeClaim:
@@ -112,3 +132,13 @@ spec:
           emptyDir: {}
         - name: tmp
           emptyDir: {}
+        # tls.crt, tls.key, ca.crt; readable by the pod's group (fsGroup 10001) only.
+        - name: tls
+          secret:
+            secretName: headtrackd-tls
+            defaultMode: 0440
+        # admin-token, track-token.
+        - name: tokens
+          secret:
+            secretName: headtrackd-tokens
+            defaultMode: 0440
