@@ -1,7 +1,7 @@
 // Security of the service: TLS and mutual TLS from certificate files (made with openssl at test
-// time), bearer tokens for model management and for tracking, open health checks, the plaintext
-// health port, the metrics endpoint's bind address, the data root's confinement, and headtrackd
-// plus the CLI with the certificates deploy/gen-secrets.sh makes.
+// time), bearer tokens for model management and for tracking, open health checks and reflection,
+// the plaintext health port, the metrics endpoint's bind address, the data root's confinement, and
+// headtrackd plus the CLI with the certificates deploy/gen-secrets.sh makes.
 #include <grpcpp/grpcpp.h>
 #include <signal.h>
 #include <unistd.h>
@@ -21,6 +21,7 @@
 #include "core/dataset.h"
 #include "core/file_util.h"
 #include "grpc/health/v1/health.grpc.pb.h"
+#include "grpc/reflection/v1alpha/reflection.grpc.pb.h"
 #include "gtest/gtest.h"
 #include "server/model_repository.h"
 #include "tests/service/service_test_util.h"
@@ -782,6 +783,33 @@ TEST(Security, HeadtrackdAndTheCliWorkWithTheCertificatesAndTokensOfGenSecrets) 
   auto no_client_cert = models({"--tls-ca", s + "ca.crt", "--token-file", s + "admin-token"});
   ASSERT_TRUE(no_client_cert.ok());
   EXPECT_EQ(no_client_cert->exit_code, 1) << no_client_cert->output;
+
+  // Reflection needs no token (a client certificate, as every call under mTLS).
+  {
+    grpc::SslCredentialsOptions ssl;
+    ssl.pem_root_certs = *ReadFileToString(s + "ca.crt");
+    ssl.pem_cert_chain = *ReadFileToString(s + "client.crt");
+    ssl.pem_private_key = *ReadFileToString(s + "client.key");
+    auto reflection =
+        grpc::reflection::v1alpha::ServerReflection::NewStub(grpc::CreateChannel(grpc, grpc::SslCredentials(ssl)));
+    grpc::ClientContext context;
+    context.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(10));
+    auto rw = reflection->ServerReflectionInfo(&context);
+    grpc::reflection::v1alpha::ServerReflectionRequest request;
+    request.set_list_services("");
+    EXPECT_TRUE(rw->Write(request));
+    rw->WritesDone();
+    grpc::reflection::v1alpha::ServerReflectionResponse response;
+    bool listed = false;
+    while (rw->Read(&response)) {
+      for (const auto& service : response.list_services_response().service()) {
+        listed = listed || service.name() == "headtrack.v1.HeadTracker";
+      }
+    }
+    const grpc::Status status = rw->Finish();
+    EXPECT_TRUE(status.ok()) << status.error_message();
+    EXPECT_TRUE(listed);
+  }
 
   // Tracking a sequence with the track token, through `headtrack track --server`.
   const std::string seq_dir = dir.Sub("seq");
