@@ -5,11 +5,23 @@
 
 namespace headtrack {
 
+namespace {
+
+// `v` clamped to [0, n] before the conversion, so that a window far outside the picture (or NaN,
+// which goes to 0) never converts an out-of-range double to int.
+int ClampToIndex(double v, int n) {
+  if (!(v > 0)) return 0;
+  if (v >= n) return n;
+  return static_cast<int>(v);
+}
+
+}  // namespace
+
 void WindowPixelBounds(const Window& w, int cols, int rows, int* x0, int* y0, int* x1, int* y1) {
-  *x0 = std::clamp(static_cast<int>(std::floor(w.x0)), 0, cols);
-  *y0 = std::clamp(static_cast<int>(std::floor(w.y0)), 0, rows);
-  *x1 = std::clamp(static_cast<int>(std::ceil(w.x1)), 0, cols);
-  *y1 = std::clamp(static_cast<int>(std::ceil(w.y1)), 0, rows);
+  *x0 = ClampToIndex(std::floor(w.x0), cols);
+  *y0 = ClampToIndex(std::floor(w.y0), rows);
+  *x1 = ClampToIndex(std::ceil(w.x1), cols);
+  *y1 = ClampToIndex(std::ceil(w.y1), rows);
   if (*x1 < *x0) *x1 = *x0;
   if (*y1 < *y0) *y1 = *y0;
 }

@@ -42,10 +42,15 @@ absl::StatusOr<std::shared_ptr<const Model>> Model::Create(ModelConfig config, T
     return absl::InvalidArgumentError(
         absl::StrCat("working size ", w, "x", h, " is outside 1..", kMaxWorkingSize));
   }
+  // A working camera of at most 256 pixels a side has a focal length far inside [1e-3, 1e6] pixels
+  // for any field of view between 0.1 and 179.9 degrees; anything outside comes from a corrupt file.
   const Intrinsics& k = config.working_intrinsics;
-  if (!(k.fx_px > 0 && k.fy_px > 0) || !std::isfinite(k.fx_px) || !std::isfinite(k.fy_px) ||
+  constexpr double kMinFocalPx = 1e-3, kMaxFocalPx = 1e6;
+  if (!(k.fx_px >= kMinFocalPx && k.fx_px <= kMaxFocalPx && k.fy_px >= kMinFocalPx && k.fy_px <= kMaxFocalPx) ||
       !std::isfinite(k.cx_px) || !std::isfinite(k.cy_px)) {
-    return absl::InvalidArgumentError("working intrinsics need finite positive focal lengths and a finite centre");
+    return absl::InvalidArgumentError(absl::StrCat("working intrinsics need focal lengths in [", kMinFocalPx, ", ",
+                                                   kMaxFocalPx, "] px and a finite centre, got fx ", k.fx_px,
+                                                   " fy ", k.fy_px, " cx ", k.cx_px, " cy ", k.cy_px));
   }
   HT_RETURN_IF_ERROR(config.segmentation.Validate());
   HT_RETURN_IF_ERROR(config.distance.Validate());

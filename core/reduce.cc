@@ -22,6 +22,15 @@ absl::StatusOr<CameraMapping> CameraMapping::Create(int input_width, int input_h
       return absl::InvalidArgumentError("intrinsics must be finite");
     }
   }
+  const double ratios[] = {input.fx_px / work.fx_px, input.fy_px / work.fy_px, work.fx_px / input.fx_px,
+                           work.fy_px / input.fy_px};
+  for (double r : ratios) {
+    if (!(r > 0) || !std::isfinite(r)) {
+      return absl::InvalidArgumentError(absl::StrCat("the input focal lengths (", input.fx_px, ", ", input.fy_px,
+                                                     " px) and the working ones (", work.fx_px, ", ", work.fy_px,
+                                                     " px) are too far apart"));
+    }
+  }
   CameraMapping m;
   m.in_w_ = input_width;
   m.in_h_ = input_height;
@@ -39,10 +48,13 @@ absl::StatusOr<CameraMapping> CameraMapping::Create(int input_width, int input_h
     e->resize(n_work);
     for (int i = 0; i < n_work; ++i) {
       const double lo = (i - c_work) * s + c_in, hi = (i + 1 - c_work) * s + c_in;
-      // Rounded in double and kept just outside [0, n_in] before the conversion: extreme (finite)
-      // intrinsics put the ends beyond the range of int.
+      // Rounded in double and kept just outside [0, n_in] before the conversion: extreme intrinsics
+      // put the ends beyond the range of int.
       auto round_index = [n_in](double v) {
-        return static_cast<int>(std::clamp(std::floor(v + 0.5), -1.0, static_cast<double>(n_in) + 1.0));
+        v = std::floor(v + 0.5);
+        if (!(v > -1.0)) return -1;
+        if (v > n_in + 1.0) return n_in + 1;
+        return static_cast<int>(v);
       };
       int bi = round_index(lo), ei = round_index(hi);
       if (ei <= bi) ei = bi + 1;  // upsampling: nearest input pixel

@@ -70,7 +70,15 @@ absl::Status Tracker::PrepareMapping(int width, int height, const Intrinsics& k)
 
 void Tracker::SetPreviousWindow(const Window& input_window, const Intrinsics& intrinsics, int width, int height) {
   if (!PrepareMapping(width, height, intrinsics).ok() || input_window.empty()) return;
-  previous_work_ = mapping_->InputToWork(input_window);
+  // The window may come from a caller: ignore one that is not finite and limit the rest to the
+  // picture widened by its own size on every side (a head partly outside stays as it is), so that
+  // the window term of D stays finite.
+  const Window& w = input_window;
+  if (!std::isfinite(w.x0) || !std::isfinite(w.y0) || !std::isfinite(w.x1) || !std::isfinite(w.y1)) return;
+  const Window limited{std::clamp(w.x0, -1.0 * width, 2.0 * width), std::clamp(w.y0, -1.0 * height, 2.0 * height),
+                       std::clamp(w.x1, -1.0 * width, 2.0 * width), std::clamp(w.y1, -1.0 * height, 2.0 * height)};
+  if (limited.empty()) return;
+  previous_work_ = mapping_->InputToWork(limited);
   has_previous_ = true;
   was_tracking_ = true;
 }

@@ -100,7 +100,9 @@ class Tracker {
 
   // Forgets the previous window, as after a loss.
   void Reset();
-  // Seeds the previous window (input pixels), e.g. from a stateless request.
+  // Seeds the previous window (input pixels), e.g. from a stateless request. A window with a
+  // non-finite coordinate is ignored; coordinates beyond the picture by more than its size are
+  // limited to that distance.
   void SetPreviousWindow(const Window& input_window, const Intrinsics& intrinsics, int width, int height);
 
   const Model& model() const { return *model_; }

@@ -8,13 +8,13 @@
 # into tests/fuzz/corpus/<target>/ so that the normal test suite replays it.
 #
 # Environment: FUZZ_SECONDS (per target), FUZZ_TARGETS (names to run, default all: png_decoder biwi
-# sequence_json labels_csv results_csv model frame_decoder train_upload), FUZZ_ARTIFACTS,
+# sequence_json labels_csv results_csv model frame_decoder track_session train_upload), FUZZ_ARTIFACTS,
 # HEADTRACK_BUILD_LOCK (a file: configure and build under `flock` on it, for a shared machine).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
 seconds="${FUZZ_SECONDS:-30}"
-targets="${FUZZ_TARGETS:-png_decoder biwi sequence_json labels_csv results_csv model frame_decoder train_upload}"
+targets="${FUZZ_TARGETS:-png_decoder biwi sequence_json labels_csv results_csv model frame_decoder track_session train_upload}"
 build_dir="build-fuzz"
 artifacts="${FUZZ_ARTIFACTS:-$build_dir/fuzz-artifacts}"
 jobs="$(nproc 2>/dev/null || echo 2)"

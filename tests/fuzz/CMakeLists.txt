@@ -33,6 +33,8 @@ if(TARGET headtrack::server)
   find_package(Protobuf REQUIRED)
   headtrack_fuzz_target(frame_decoder FrameDecoderHandlesEverySeedAndRegressionInput
     LIBS headtrack::server headtrack::proto)
+  headtrack_fuzz_target(track_session TrackSessionHandlesEverySeedAndRegressionInput
+    LIBS headtrack::server headtrack::proto protobuf::libprotobuf)
   headtrack_fuzz_target(train_upload TrainUploadConversionHandlesEverySeedAndRegressionInput
     LIBS headtrack::server headtrack::proto protobuf::libprotobuf)
 

@@ -8,11 +8,15 @@
 #include <cstdint>
 #include <string>
 
+#include "google/protobuf/stubs/logging.h"
 #include "proto/headtrack.pb.h"
 #include "server/frame_decoder.h"
 #include "tests/fuzz/fuzz_check.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
+  // Protobuf logs every string field that is not UTF-8; that is expected here and only slows the run.
+  static const bool quiet = (google::protobuf::SetLogHandler(nullptr), true);
+  (void)quiet;
   headtrack::v1::TrackFrameRequest request;
   if (!request.ParseFromArray(data, static_cast<int>(size))) return 0;
   const absl::Status valid = headtrack::server::ValidateStreamConfig(request.config());

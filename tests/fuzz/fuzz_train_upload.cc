@@ -22,6 +22,7 @@
 #include <system_error>
 
 #include "core/dataset.h"
+#include "google/protobuf/stubs/logging.h"
 #include "proto/headtrack.pb.h"
 #include "server/model_repository.h"
 #include "server/training_runner.h"
@@ -66,6 +67,9 @@ void WriteFile(const fs::path& path, const std::string& bytes) {
 }  // namespace
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
+  // Protobuf logs every string field that is not UTF-8; that is expected here and only slows the run.
+  static const bool quiet = (google::protobuf::SetLogHandler(nullptr), true);
+  (void)quiet;
   using headtrack::server::IsSequenceFilePath;
   using headtrack::server::ModelRepository;
   google::protobuf::io::ArrayInputStream stream(data, static_cast<int>(size));

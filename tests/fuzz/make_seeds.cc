@@ -187,7 +187,12 @@ absl::Status Run(const fs::path& root) {
   options.working_height = 16;
   options.threads = 1;
   options.clustering.threads = 1;
-  HT_ASSIGN_OR_RETURN(std::shared_ptr<const Model> model, TrainModel({&seq}, options));
+  HT_ASSIGN_OR_RETURN(std::shared_ptr<const Model> trained, TrainModel({&seq}, options));
+  // The training time is the one value that differs between runs; record 0 s.
+  TrainingSummary summary = trained->summary();
+  summary.train_seconds = 0;
+  HT_ASSIGN_OR_RETURN(std::shared_ptr<const Model> model,
+                      Model::Create(trained->config(), summary, trained->representatives()));
   HT_RETURN_IF_ERROR(Write(root / "model/seed_model.htm", model->Serialize()));
   Tracker tracker(model);
   std::vector<TrackResult> results;
@@ -231,6 +236,39 @@ absl::Status Run(const fs::path& root) {
     r.mutable_frame()->set_depth(Floats(DepthToPhase(seq.frames[0], 20e6)));
     r.mutable_frame()->set_amplitude(Floats(simulated.amplitude[0]));
     HT_RETURN_IF_ERROR(Write(root / "frame_decoder/seed_tof_phase.pb", r.SerializeAsString()));
+  }
+
+  // Track session: a stream of frames 0 to 2 as raw uint16 (frame 1 with a previous window), then a
+  // new configuration for PNG16 frames and frame 3 in it.
+  {
+    std::string stream;
+    v1::TrackFrameRequest m;
+    for (int i = 0; i < 3; ++i) {
+      m.Clear();
+      if (i == 0) *m.mutable_config() = StreamConfigFor(info, v1::DEPTH_ENCODING_RAW_UINT16);
+      m.mutable_frame()->set_frame_id(i);
+      m.mutable_frame()->set_capture_time_us(33333 * i);
+      std::string bytes;
+      const DepthImage16& f = raw[static_cast<size_t>(i)];
+      for (Eigen::Index k = 0; k < f.size(); ++k) AppendLe(&bytes, &f.data()[k], 2);
+      m.mutable_frame()->set_depth(bytes);
+      if (i == 1) {
+        const Window& w = seq.labels[0].window;
+        m.mutable_previous_window()->set_x0_px(w.x0);
+        m.mutable_previous_window()->set_y0_px(w.y0);
+        m.mutable_previous_window()->set_x1_px(w.x1);
+        m.mutable_previous_window()->set_y1_px(w.y1);
+      }
+      AppendDelimited(m, &stream);
+    }
+    m.Clear();
+    *m.mutable_config() = StreamConfigFor(info, v1::DEPTH_ENCODING_PNG16);
+    m.mutable_config()->set_smoothing(true);
+    m.mutable_frame()->set_frame_id(3);
+    m.mutable_frame()->set_capture_time_us(100000);
+    m.mutable_frame()->set_depth(pngs[3]);
+    AppendDelimited(m, &stream);
+    HT_RETURN_IF_ERROR(Write(root / "track_session/seed_stream.bin", stream));
   }
 
   // Train upload: a config, then the movie's first three frames as a streamed sequence directory.
