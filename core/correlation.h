@@ -37,6 +37,12 @@ class CorrelationFrame {
   explicit CorrelationFrame(const DepthImage& image) { Reset(image); }
   // Re-targets to `image`, reusing the table's memory.
   void Reset(const DepthImage& image);
+  // Frees the table and forgets the image (until the next Reset()).
+  void Release() {
+    std::vector<double>().swap(table_);
+    image_ = nullptr;
+    cols_ = rows_ = 0;
+  }
   // Sum of the image over [x0, x1) x [y0, y1), clipped to the frame.
   double SumIn(int x0, int y0, int x1, int y1) const;
   const DepthImage& image() const { return *image_; }

@@ -123,6 +123,16 @@ class Segmenter {
   SegmentationResult Segment(DepthImage* image, const BackgroundModel* background = nullptr,
                              const PersonClassifier* classifier = nullptr, const Window* previous_head = nullptr);
 
+  // Frees the per-image buffers (labels, flood-fill stack, components); components() and labels()
+  // are empty until the next FindComponents().
+  void ReleaseBuffers() {
+    std::vector<int32_t>().swap(label_);
+    std::vector<int32_t>().swap(stack_);
+    std::vector<ComponentFeatures>().swap(features_);
+    std::vector<uint8_t>().swap(keep_);
+    std::vector<int>().swap(inside_);
+  }
+
  private:
   SegmentationOptions options_;
   double fx_px_, fy_px_;

@@ -85,6 +85,17 @@ void Tracker::SetPreviousWindow(const Window& input_window, const Intrinsics& in
 
 absl::StatusOr<TrackResult> Tracker::Track(const DepthImage& frame, const Intrinsics& intrinsics, double dt_s,
                                            TrackDetail* detail) {
+  absl::StatusOr<TrackResult> result = TrackFrame(frame, intrinsics, dt_s, detail);
+  if (options_.release_buffers) {
+    work_.resize(0, 0);
+    frame_.Release();
+    segmenter_.ReleaseBuffers();
+  }
+  return result;
+}
+
+absl::StatusOr<TrackResult> Tracker::TrackFrame(const DepthImage& frame, const Intrinsics& intrinsics, double dt_s,
+                                                TrackDetail* detail) {
   const Clock::time_point t0 = Clock::now();
   if (frame.size() == 0) return absl::InvalidArgumentError("empty depth frame");
   HT_RETURN_IF_ERROR(PrepareMapping(static_cast<int>(frame.cols()), static_cast<int>(frame.rows()), intrinsics));

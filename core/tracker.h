@@ -58,6 +58,11 @@ struct TrackerOptions {
   // A "no head" representative nearer than this factor times the best head representative's D
   // (both without the window term) reports the head lost.
   double no_head_margin = 1.0;
+  // Free the per-frame buffers (working image, summed-area table, component labels: about 90 KB
+  // at 64x64) after every frame, so that a tracker between frames holds only its temporal state.
+  // For servers with many open, mostly idle streams; costs a few allocations per frame, and
+  // last_foreground() is then empty.
+  bool release_buffers = false;
   // Use the previous window in D (the K3 term). Always off on the first frame and after a loss.
   bool use_previous_window = true;
   // Let the previous window guide segmentation (see Segmenter::Segment) while tracking.
@@ -108,10 +113,13 @@ class Tracker {
   const Model& model() const { return *model_; }
   const std::shared_ptr<const Model>& model_ptr() const { return model_; }
   const TrackerOptions& options() const { return options_; }
-  // The working-resolution foreground of the last frame (for rendering).
+  // The working-resolution foreground of the last frame (for rendering); empty with
+  // options().release_buffers.
   const DepthImage& last_foreground() const { return work_; }
 
  private:
+  absl::StatusOr<TrackResult> TrackFrame(const DepthImage& frame, const Intrinsics& intrinsics, double dt_s,
+                                         TrackDetail* detail);
   absl::Status PrepareMapping(int width, int height, const Intrinsics& intrinsics);
 
   std::shared_ptr<const Model> model_;

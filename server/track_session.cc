@@ -75,6 +75,9 @@ v1::TrackResponse TrackSession::Process(const v1::Frame& frame, const v1::Window
   if (tracker_ == nullptr || tracker_->model_ptr() != served->model) {
     TrackerOptions options;
     options.smoothing = config_->smoothing();
+    // An open stream between frames keeps only its temporal state (see the memory bound in
+    // BENCHMARKS.md); the buffers of a frame are reused from the allocator by the next one.
+    options.release_buffers = true;
     tracker_ = std::make_unique<Tracker>(served->model, options);
     tracker_version_ = served->version;
     // A swapped-in version continues from where the old one was looking.

@@ -7,6 +7,7 @@
 #include "core/evaluation.h"
 #include "core/sim/simulator.h"
 #include "core/track_sequence.h"
+#include "core/tracker.h"
 #include "core/trainer.h"
 
 namespace headtrack {
@@ -90,6 +91,30 @@ TEST_F(Integration, ModelTrainedAt64x64TracksThe320x240RenderingOfTheSameScene) 
   EXPECT_GE(vga.success_50, 0.55);
   // Reducing the larger frame must not cost accuracy beyond a few frames.
   EXPECT_GE(vga.success_50, small.success_50 - 0.05);
+}
+
+TEST_F(Integration, ReleasingTheBuffersBetweenFramesChangesNoResult) {
+  const LabelledSequence& seq = shared_->movies.back().seq;
+  TrackerOptions keep, release;
+  release.release_buffers = true;
+  Tracker a(shared_->model, keep), b(shared_->model, release);
+  int tracked = 0;
+  for (size_t f = 0; f < seq.frames.size(); ++f) {
+    auto ra = a.Track(seq.frames[f], seq.info.intrinsics);
+    auto rb = b.Track(seq.frames[f], seq.info.intrinsics);
+    ASSERT_TRUE(ra.ok() && rb.ok());
+    ASSERT_EQ(ra->status, rb->status) << "frame " << f;
+    EXPECT_EQ(ra->confidence, rb->confidence) << "frame " << f;
+    if (ra->status != TrackStatus::kTracking) continue;
+    ++tracked;
+    EXPECT_EQ(ra->window.x0, rb->window.x0) << "frame " << f;
+    EXPECT_EQ(ra->window.y0, rb->window.y0) << "frame " << f;
+    EXPECT_EQ(ra->window.x1, rb->window.x1) << "frame " << f;
+    EXPECT_EQ(ra->window.y1, rb->window.y1) << "frame " << f;
+  }
+  EXPECT_GT(tracked, static_cast<int>(seq.frames.size()) / 2);
+  EXPECT_GT(a.last_foreground().size(), 0);
+  EXPECT_EQ(b.last_foreground().size(), 0);  // nothing held between frames
 }
 
 }  // namespace
