@@ -50,7 +50,7 @@ absl::Status SaveAndSync(const Model& model, const std::string& dir) {
   return FsyncDir(dir);
 }
 
-// A publisher's temporary directory (".tmp-<version>-<pid>") older than this belongs to a process
+// A publisher's temporary directory (".tmp-<version>-<random>") older than this belongs to a process
 // that died mid-publish; a live publish takes milliseconds. Other replicas may share the
 // repository, so a younger one is left alone.
 constexpr auto kStaleTemporaryAge = std::chrono::hours(1);
@@ -356,15 +356,20 @@ absl::StatusOr<int64_t> ModelRepository::Publish(const std::string& name, std::s
       int64_t v = 0;
       if (IsVersionName(e) && absl::SimpleAtoi(e, &v)) version = std::max(version, v + 1);
     }
-    const std::string tmp = JoinPath(model_dir, absl::StrCat(".tmp-", version, "-", ::getpid()));
-    HT_RETURN_IF_ERROR(MakeDirs(tmp));
-    // A failed write leaves no half-written directory behind (a crash leaves one that no scan takes
-    // for a version, removed once stale: see RemoveStaleTemporaries).
-    if (absl::Status s = SaveAndSync(*model, tmp); !s.ok()) {
+    // mkdtemp() makes a directory no other publisher (another replica, whatever its pid) can share.
+    std::string pattern = JoinPath(model_dir, absl::StrCat(".tmp-", version, "-XXXXXX"));
+    if (::mkdtemp(pattern.data()) == nullptr) {
+      return absl::InternalError(absl::StrCat("cannot create a directory in ", model_dir, ": ", std::strerror(errno)));
+    }
+    const std::string tmp = pattern;
+    // A failed publish leaves no half-written directory behind (a crash leaves one that no scan
+    // takes for a version, removed once stale: see RemoveStaleTemporaries).
+    auto discard = [&tmp](absl::Status s) {
       std::error_code ignored;
       std::filesystem::remove_all(tmp, ignored);
       return s;
-    }
+    };
+    if (absl::Status s = SaveAndSync(*model, tmp); !s.ok()) return discard(s);
     // rename() refuses to replace a non-empty directory, so a version published concurrently by
     // another process is never overwritten: move on to the next number.
     std::string final_dir;
@@ -372,10 +377,13 @@ absl::StatusOr<int64_t> ModelRepository::Publish(const std::string& name, std::s
       final_dir = JoinPath(model_dir, absl::StrCat(version));
       if (::rename(tmp.c_str(), final_dir.c_str()) == 0) break;
       if ((errno != ENOTEMPTY && errno != EEXIST) || attempt >= 100) {
-        return absl::InternalError(absl::StrCat("cannot rename ", tmp, " to ", final_dir, ": ", std::strerror(errno)));
+        return discard(absl::InternalError(
+            absl::StrCat("cannot rename ", tmp, " to ", final_dir, ": ", std::strerror(errno))));
       }
     }
-    HT_RETURN_IF_ERROR(FsyncDir(model_dir));
+    // The version is in place and the next scan serves it, so a failed directory sync (durability
+    // across a power cut only) does not fail the publish.
+    FsyncDir(model_dir).IgnoreError();
     stamp = FileStamp(JoinPath(final_dir, kModelFileName));
   }
   {

@@ -2,6 +2,7 @@
 
 #include <grpcpp/generic/async_generic_service.h>
 #include <grpcpp/health_check_service_interface.h>
+#include <grpcpp/impl/server_builder_option.h>
 
 #include <algorithm>
 #include <chrono>
@@ -24,6 +25,13 @@
 
 namespace headtrack::server {
 namespace {
+
+// Drops every plugin (e.g. server reflection) from the builder it is set on.
+class NoPluginsOption : public grpc::ServerBuilderOption {
+ public:
+  void UpdateArguments(grpc::ChannelArguments*) override {}
+  void UpdatePlugins(std::vector<std::unique_ptr<grpc::ServerBuilderPlugin>>* plugins) override { plugins->clear(); }
+};
 
 constexpr char kServiceName[] = "headtrack.v1.HeadTracker";
 
@@ -159,6 +167,9 @@ absl::StatusOr<std::unique_ptr<HeadtrackServer>> HeadtrackServer::Start(ServerOp
     // A server of its own: gRPC adds the default health service; every other method is refused.
     s->health_only_ = std::make_unique<HealthPortOnly>();
     grpc::ServerBuilder health_builder;
+    // No builder plugins on this port: server reflection registers itself for every server of a
+    // process that links it (headtrackd does), and would describe the API here in plaintext.
+    health_builder.SetOption(std::make_unique<NoPluginsOption>());
     int port = 0;
     health_builder.AddListeningPort(options.health_address, grpc::InsecureServerCredentials(), &port);
     health_builder.RegisterCallbackGenericService(s->health_only_.get());

@@ -25,6 +25,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <filesystem>
 #include <functional>
 #include <limits>
 #include <map>
@@ -284,10 +285,12 @@ TEST_F(BadInputTest, ModelCallsRejectBadAndUnknownNamesWithoutTouchingTheFileSys
   };
   const std::vector<Case> cases = {{"nope", absl::StatusCode::kNotFound},
                                    {"../m", absl::StatusCode::kInvalidArgument},
+                                   {"../outside", absl::StatusCode::kInvalidArgument},
                                    {"../../etc", absl::StatusCode::kInvalidArgument},
                                    {"m/1", absl::StatusCode::kInvalidArgument},
                                    {"", absl::StatusCode::kInvalidArgument}};
   // A directory a traversal would reach: it must stay unloaded and unlisted.
+  // (The repository is dir_/repo, so "../outside" from it names dir_/outside.)
   ASSERT_TRUE(MakeDirs(dir_.Sub("outside/1")).ok());
   ASSERT_TRUE(QuickModel()->Save(dir_.Sub("outside/1/model.htm")).ok());
   for (const Case& c : cases) {
@@ -407,7 +410,9 @@ TEST_F(BadInputTest, EveryBadTrainingRequestIsRefusedAndNothingIsPublished) {
   }
   // Nothing was published, and nothing escaped the scratch directory.
   EXPECT_EQ(server_->repository().GetStatus("t").status().code(), absl::StatusCode::kNotFound);
-  EXPECT_FALSE(PathExists(dir_.Sub("escape.png")));
+  // (Where "seq/../../escape.png" would land from the server's scratch directory, and "/escape.png".)
+  EXPECT_FALSE(PathExists((std::filesystem::temp_directory_path() / "escape.png").string()));
+  EXPECT_FALSE(PathExists("/escape.png"));
   // The same upload, repaired, trains: the refusals above were about the input.
   const grpc::Status ok = RawTrain(Upload("t", good));
   EXPECT_TRUE(ok.ok()) << ok.error_message();

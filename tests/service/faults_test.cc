@@ -42,20 +42,36 @@ struct Disk {
     auto repository = server::ModelRepository::Create({repo, 0}, nullptr);
     EXPECT_TRUE(repository.ok());
     EXPECT_EQ(*(*repository)->Publish("m", QuickModel()), 1);
-    for (const LabelledSequence& s : QuickSequences()) EXPECT_TRUE(SaveSequence(s, JoinPath(data, s.name)).ok());
+    // Three copies of each quick movie, so that training takes long enough to be killed midway.
+    for (int copy = 0; copy < 3; ++copy) {
+      for (const LabelledSequence& s : QuickSequences()) {
+        EXPECT_TRUE(SaveSequence(s, JoinPath(data, absl::StrCat(s.name, "-", copy))).ok());
+      }
+    }
   }
   std::vector<std::string> Flags() const {
     return {"--model-repository", repo, "--data-root", data, "--poll-interval-ms", "50"};
   }
   // The entries of the model's directory.
-  std::vector<std::string> Entries() const { return *ListDirectory(JoinPath(repo, "m")); }
+  std::vector<std::string> Entries() const {
+    auto entries = ListDirectory(JoinPath(repo, "m"));
+    EXPECT_TRUE(entries.ok()) << entries.status();
+    return entries.value_or(std::vector<std::string>{});
+  }
 };
 
 v1::TrainConfig TrainAll(const std::string& model) {
   v1::TrainConfig config;
   config.set_model_name(model);
-  for (const LabelledSequence& s : QuickSequences()) config.add_data_root_sequences(s.name);
+  for (int copy = 0; copy < 3; ++copy) {
+    for (const LabelledSequence& s : QuickSequences()) config.add_data_root_sequences(absl::StrCat(s.name, "-", copy));
+  }
   return config;
+}
+
+// The trainer's own stages (after the server's "receive" and "load", before "publish").
+bool IsTrainerStage(const std::string& stage) {
+  return stage != "receive" && stage != "load" && stage != "publish";
 }
 
 // After a crash: a fresh headtrackd on the same repository serves version 1 and nothing half-made.
@@ -92,7 +108,7 @@ TEST(FaultsTest, KillNineDuringTrainingLeavesTheOldVersionServingAndNoVersionHal
     ASSERT_TRUE(c.ok());
     bool killed = false;
     auto result = (*c)->Train(TrainAll("m"), {}, [&](const v1::TrainProgress& p) {
-      if (!killed && p.stage() == "signatures") {
+      if (!killed && IsTrainerStage(p.stage())) {
         d->process->Signal(SIGKILL);
         killed = true;
       }
@@ -108,7 +124,9 @@ TEST(FaultsTest, KillNineDuringTrainingLeavesTheOldVersionServingAndNoVersionHal
   ExpectRestartServesOnlyWholeVersions(disk, 1);
 }
 
-TEST(FaultsTest, KillNineAtPublishLeavesEitherTheWholeNewVersionOrNone) {
+// The kill lands around the publish (when its progress message arrives, or right after the call
+// returned if that message was coalesced away): before, during or after the rename.
+TEST(FaultsTest, KillNineAroundPublishLeavesEitherTheWholeNewVersionOrNone) {
   Disk disk;
   int64_t latest = 1;
   for (int round = 0; round < 3; ++round) {
@@ -125,7 +143,7 @@ TEST(FaultsTest, KillNineAtPublishLeavesEitherTheWholeNewVersionOrNone) {
       }
       return true;
     }).IgnoreError();
-    ASSERT_TRUE(killed);
+    if (!killed) d->process->Signal(SIGKILL);
     ASSERT_TRUE(d->process->Wait(std::chrono::seconds(10)).ok());
     // Whatever the kill interrupted, every numbered directory is a whole, loadable version.
     int64_t highest = 0;
@@ -200,11 +218,16 @@ TEST(FaultsTest, ATruncatedOrBitFlippedModelIsRejectedByItsChecksumAndTheOldVers
   ASSERT_TRUE(bytes.ok());
   std::string flipped = *bytes;
   flipped[flipped.size() / 2] ^= 0x10;
-  // Written the way a careless copy would land: straight into new version directories.
-  ASSERT_TRUE(MakeDirs(dir.Sub("repo/m/2")).ok());
-  ASSERT_TRUE(WriteFileAtomically(dir.Sub("repo/m/2/model.htm"), bytes->substr(0, bytes->size() - 100)).ok());
-  ASSERT_TRUE(MakeDirs(dir.Sub("repo/m/3")).ok());
-  ASSERT_TRUE(WriteFileAtomically(dir.Sub("repo/m/3/model.htm"), flipped).ok());
+  // Damaged files, each put in place whole (written aside, then renamed in), as a copy from a
+  // bad disk or an interrupted download would arrive.
+  auto put = [&](const std::string& version, const std::string& contents) {
+    const std::string aside = dir.Sub("aside-" + version);
+    ASSERT_TRUE(MakeDirs(aside).ok());
+    ASSERT_TRUE(WriteFileAtomically(JoinPath(aside, "model.htm"), contents).ok());
+    ASSERT_EQ(std::rename(aside.c_str(), dir.Sub("repo/m/" + version).c_str()), 0);
+  };
+  put("2", bytes->substr(0, bytes->size() - 100));
+  put("3", flipped);
 
   server::ModelRepository& repo = (*server)->repository();
   ASSERT_TRUE(WaitFor(
@@ -240,12 +263,12 @@ TEST(FaultsTest, AClientKilledMidStreamIsFreedByTheServer) {
   ASSERT_TRUE(bench.ok());
   auto active = [&] { return ScrapeMetricSum(d->metrics_address, "headtrack_active_streams"); };
   ASSERT_TRUE(WaitFor([&] { return active().value_or(0) >= 4; }, kTimeout));
-  const double frames_before = *ScrapeMetricSum(d->metrics_address, "headtrack_frames_total");
+  const double frames_before = ScrapeMetricSum(d->metrics_address, "headtrack_frames_total").value_or(-1);
   (*bench)->Signal(SIGKILL);
   ASSERT_TRUE((*bench)->Wait(std::chrono::seconds(10)).ok());
-  EXPECT_TRUE(WaitFor([&] { return active().value_or(-1) == 0; }, kTimeout)) << *active();
-  std::printf("streams open after the client was killed: %.0f (frames served before: %.0f)\n", *active(),
-              frames_before);
+  EXPECT_TRUE(WaitFor([&] { return active().value_or(-1) == 0; }, kTimeout)) << active().status();
+  std::printf("streams open after the client was killed: %.0f (frames served before: %.0f)\n",
+              active().value_or(-1), frames_before);
   // The server goes on serving others.
   const LabelledSequence& seq = QuickSequences()[0];
   v1::TrackFrameRequest request;
@@ -277,7 +300,7 @@ TEST(FaultsTest, ClientsThatSendButNeverReadKeepServerMemoryBounded) {
   const int64_t rss_before_kb = ProcStatusKb(pid, "VmRSS");
   ASSERT_GT(rss_before_kb, 0);
 
-  // Each stream offers 1,000 frames of 16 KB (16 MB) and reads nothing; flow control must stop it.
+  // Each stream offers 4,000 frames of 16 KB (64 MB) and reads nothing; flow control must stop it.
   constexpr int kStreams = 8, kFrames = 4000;
   // A plain client that stops reading: its receive window stays at HTTP/2's 64 KB (no window
   // growth), so the server's writes stall once some hundred answers wait unread.
@@ -332,7 +355,9 @@ TEST(FaultsTest, ClientsThatSendButNeverReadKeepServerMemoryBounded) {
               "before flow control stopped them; server RSS %lld kB -> %lld kB (%.0f kB per stream)\n",
               kStreams, kFrames, kStreams * kFrames * 16 / 1024, stuck_at, static_cast<long long>(rss_before_kb),
               static_cast<long long>(rss_stuck_kb), per_stream_kb);
-  EXPECT_LT(stuck_at, kStreams * kFrames / 4);  // backpressure stopped them early
+  // Every stream got going (at least its window's worth), and backpressure stopped them early.
+  for (int s = 0; s < kStreams; ++s) EXPECT_GE(written[s].load(), 16) << "stream " << s;
+  EXPECT_LT(stuck_at, kStreams * kFrames / 4);
   EXPECT_LT(per_stream_kb, 4096);               // far below the 16 MB each one offered
 }
 
@@ -374,7 +399,8 @@ TEST(FaultsTest, StreamsBeyondTheConfiguredLimitAreResourceExhausted) {
       [&] {
         auto s = (*c)->OpenTrackStream(ConfigFor(seq, "m"));
         if (!s.ok() || !(*s)->Send(FrameOf(seq, 1)).ok()) return false;
-        const bool served = (*s)->Receive().ok();
+        auto r = (*s)->Receive();
+        const bool served = r.ok() && !r->has_error();
         (*s)->Close().IgnoreError();
         return served;
       },

@@ -276,6 +276,39 @@ TEST(OperationsTest, BareHeadtrackdServesTheEmbeddedModelAnswersReflectionAndDra
   EXPECT_EQ((*stream)->Receive().status().code(), absl::StatusCode::kUnavailable);
 }
 
+// The reflection services a server answers, or the call's status.
+absl::StatusOr<std::set<std::string>> ReflectedServices(const std::string& address) {
+  auto channel = grpc::CreateChannel(address, grpc::InsecureChannelCredentials());
+  auto reflection = grpc::reflection::v1alpha::ServerReflection::NewStub(channel);
+  grpc::ClientContext context;
+  context.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(10));
+  auto rw = reflection->ServerReflectionInfo(&context);
+  grpc::reflection::v1alpha::ServerReflectionRequest request;
+  request.set_list_services("");
+  rw->Write(request);
+  rw->WritesDone();
+  grpc::reflection::v1alpha::ServerReflectionResponse response;
+  std::set<std::string> services;
+  while (rw->Read(&response)) {
+    for (const auto& s : response.list_services_response().service()) services.insert(s.name());
+  }
+  const grpc::Status status = rw->Finish();
+  if (!status.ok()) return absl::Status(static_cast<absl::StatusCode>(status.error_code()), status.error_message());
+  return services;
+}
+
+TEST(OperationsTest, HeadtrackdAnswersReflectionOnItsMainPortButNotOnThePlaintextHealthPort) {
+  auto d = StartHeadtrackd({"--embedded-preset", "quick", "--health-address", "127.0.0.1:0"});
+  ASSERT_TRUE(d.ok()) << d.status();
+  ASSERT_FALSE(d->health_address.empty());
+  auto main_port = ReflectedServices(d->grpc_address);
+  ASSERT_TRUE(main_port.ok()) << main_port.status();
+  EXPECT_EQ(main_port->count("headtrack.v1.HeadTracker"), 1u);
+  auto health_port = ReflectedServices(d->health_address);
+  EXPECT_EQ(health_port.status().code(), absl::StatusCode::kUnimplemented) << health_port.status();
+  EXPECT_EQ(Health(d->health_address, ""), HealthCheckResponse::SERVING);
+}
+
 TEST(OperationsTest, ADrainingServerRefusesNewStreamsWithUnavailable) {
   ScratchDir dir;
   auto server = StartTestServer(TestServerOptions(dir.Sub("repo")));

@@ -191,21 +191,24 @@ v1::TrackFrameRequest OneFrame() {
 absl::StatusCode TrackFrameCode(client::Client& c) { return c.TrackFrame(OneFrame()).status().code(); }
 
 // Sends `frames` frames over a Track stream; the stream's final status (with every response
-// checked for in-band errors when it is OK).
+// checked for in-band errors, and their number checked, when it is OK).
 absl::Status TrackStreamStatus(client::Client& c, int frames) {
   const LabelledSequence& seq = QuickSequences()[0];
   auto stream = c.OpenTrackStream(ConfigFor(seq, "m"));
   if (!stream.ok()) return stream.status();
   for (int i = 0; i < frames; ++i) {
-    if (absl::Status s = (*stream)->Send(FrameOf(seq, i)); !s.ok()) break;
+    if (absl::Status s = (*stream)->Send(FrameOf(seq, i)); !s.ok()) return s;
   }
   const absl::Status closed = (*stream)->Close();
   if (!closed.ok()) return closed;
+  int answered = 0;
   for (;;) {
     auto r = (*stream)->Receive();
     if (!r.ok()) break;
-    if (r->has_error()) return absl::InternalError(r->error().message());
+    if (r->has_error()) return absl::Status(static_cast<absl::StatusCode>(r->error().code()), r->error().message());
+    ++answered;
   }
+  if (answered != frames) return absl::InternalError(absl::StrCat(answered, " of ", frames, " frames answered"));
   return absl::OkStatus();
 }
 

@@ -160,19 +160,19 @@ bool OnPath(const std::string& name) {
 }
 
 absl::StatusOr<CommandResult> RunCommand(const std::vector<std::string>& argv, const std::string& input) {
+  // Everything the child needs is built before fork(): a multi-threaded parent's child may only
+  // make async-signal-safe calls. Close-on-exec pipes are not inherited by other children.
+  std::vector<char*> args;
+  for (const std::string& a : argv) args.push_back(const_cast<char*>(a.c_str()));
+  args.push_back(nullptr);
   int in_pipe[2], out_pipe[2];
-  if (::pipe(in_pipe) != 0 || ::pipe(out_pipe) != 0) return absl::InternalError("pipe failed");
+  if (::pipe2(in_pipe, O_CLOEXEC) != 0 || ::pipe2(out_pipe, O_CLOEXEC) != 0) return absl::InternalError("pipe failed");
   const pid_t pid = ::fork();
   if (pid < 0) return absl::InternalError("fork failed");
   if (pid == 0) {
     ::dup2(in_pipe[0], 0);
     ::dup2(out_pipe[1], 1);
     ::dup2(out_pipe[1], 2);
-    ::close(in_pipe[1]);
-    ::close(out_pipe[0]);
-    std::vector<char*> args;
-    for (const std::string& a : argv) args.push_back(const_cast<char*>(a.c_str()));
-    args.push_back(nullptr);
     ::execvp(args[0], args.data());
     ::_exit(127);
   }
@@ -200,20 +200,19 @@ absl::StatusOr<CommandResult> RunCommand(const std::vector<std::string>& argv, c
 }
 
 absl::StatusOr<std::unique_ptr<Subprocess>> Subprocess::Start(const std::vector<std::string>& argv) {
+  std::vector<char*> args;  // built before fork(), as in RunCommand
+  for (const std::string& a : argv) args.push_back(const_cast<char*>(a.c_str()));
+  args.push_back(nullptr);
   int out_pipe[2];
-  if (::pipe(out_pipe) != 0) return absl::InternalError("pipe failed");
+  if (::pipe2(out_pipe, O_CLOEXEC) != 0) return absl::InternalError("pipe failed");
   const pid_t pid = ::fork();
   if (pid < 0) return absl::InternalError("fork failed");
   if (pid == 0) {
     ::dup2(out_pipe[1], 1);
-    ::close(out_pipe[0]);
     // Undo a blocked signal mask inherited from the test runner.
     sigset_t none;
     sigemptyset(&none);
     ::sigprocmask(SIG_SETMASK, &none, nullptr);
-    std::vector<char*> args;
-    for (const std::string& a : argv) args.push_back(const_cast<char*>(a.c_str()));
-    args.push_back(nullptr);
     ::execv(args[0], args.data());
     ::_exit(127);
   }
@@ -285,6 +284,7 @@ absl::StatusOr<Headtrackd> StartHeadtrackd(const std::vector<std::string>& flags
   for (absl::string_view part : absl::StrSplit(*line, ' ')) {
     if (absl::ConsumePrefix(&part, "grpc=")) d.grpc_address = std::string(part);
     if (absl::ConsumePrefix(&part, "metrics=")) d.metrics_address = std::string(part);
+    if (absl::ConsumePrefix(&part, "health=")) d.health_address = std::string(part);
   }
   if (d.grpc_address.empty()) return absl::InternalError(absl::StrCat("unexpected ready line: ", *line));
   return d;

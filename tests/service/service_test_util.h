@@ -90,6 +90,7 @@ struct Headtrackd {
   std::unique_ptr<Subprocess> process;
   std::string grpc_address;
   std::string metrics_address;
+  std::string health_address;  // with --health-address only
 };
 absl::StatusOr<Headtrackd> StartHeadtrackd(const std::vector<std::string>& flags);
 
