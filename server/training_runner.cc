@@ -95,6 +95,24 @@ class ScratchDir {
   std::string path_;
 };
 
+// Scratch directories of uploads older than this belong to a server that was killed mid-training
+// (its ScratchDir destructor never ran); a live training keeps its own far shorter than this.
+constexpr auto kStaleScratchAge = std::chrono::hours(6);
+
+void RemoveStaleScratchDirs() {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  const fs::path base = fs::temp_directory_path(ec);
+  if (ec) return;
+  const auto now = fs::file_time_type::clock::now();
+  for (fs::directory_iterator it(base, ec), end; !ec && it != end; it.increment(ec)) {
+    if (!absl::StartsWith(it->path().filename().string(), "headtrackd-train-")) continue;
+    std::error_code e;
+    const auto modified = fs::last_write_time(it->path(), e);
+    if (!e && now - modified > kStaleScratchAge) fs::remove_all(it->path(), e);
+  }
+}
+
 int OrDefault(int v, int fallback) { return v > 0 ? v : fallback; }
 double OrDefault(double v, double fallback) { return v > 0 ? v : fallback; }
 
@@ -110,6 +128,7 @@ bool IsSequenceFilePath(const std::string& path) {
 
 TrainingRunner::TrainingRunner(TrainingRunnerOptions options, ModelRepository* repository, Metrics* metrics)
     : options_(std::move(options)), repository_(repository), metrics_(metrics) {
+  RemoveStaleScratchDirs();
   thread_ = std::thread([this] { Loop(); });
 }
 

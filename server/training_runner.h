@@ -52,7 +52,9 @@ bool IsSequenceFilePath(const std::string& path);
 
 class TrainingRunner {
  public:
-  // `repository` and `metrics` (nullable) must outlive the runner.
+  // `repository` and `metrics` (nullable) must outlive the runner. Uploads are unpacked in
+  // <temp>/headtrackd-train-*; the runner first removes such directories over 6 hours old, left by
+  // a server killed mid-training.
   TrainingRunner(TrainingRunnerOptions options, ModelRepository* repository, Metrics* metrics);
   ~TrainingRunner();  // Stop()
 

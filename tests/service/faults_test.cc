@@ -203,6 +203,23 @@ TEST(FaultsTest, LeftoversOfACrashedPublisherAreNeverServedAndStaleOnesAreSwept)
   EXPECT_EQ((*server)->repository().Resolve("m")->version, 2);
 }
 
+TEST(FaultsTest, UploadScratchLeftByAKilledServerIsSweptAtTheNextStart) {
+  namespace fs = std::filesystem;
+  const fs::path base = fs::temp_directory_path();
+  std::string stale = (base / "headtrackd-train-XXXXXX").string(), fresh = stale;
+  ASSERT_NE(::mkdtemp(stale.data()), nullptr);
+  ASSERT_NE(::mkdtemp(fresh.data()), nullptr);
+  ASSERT_TRUE(WriteFileAtomically(JoinPath(stale, "labels.csv"), "frame,visible\n").ok());
+  fs::last_write_time(stale, fs::file_time_type::clock::now() - std::chrono::hours(48));
+  ScratchDir dir;
+  auto server = StartTestServer(TestServerOptions(dir.Sub("repo")));
+  ASSERT_TRUE(server.ok());
+  EXPECT_FALSE(PathExists(stale));
+  EXPECT_TRUE(PathExists(fresh));  // maybe a training in progress elsewhere
+  std::error_code ignored;
+  fs::remove_all(fresh, ignored);
+}
+
 TEST(FaultsTest, ATruncatedOrBitFlippedModelIsRejectedByItsChecksumAndTheOldVersionKeepsServing) {
   ScratchDir dir;
   auto server = StartTestServer(TestServerOptions(dir.Sub("repo")));
