@@ -17,6 +17,22 @@
 // rules members out without touching their bits. Every D that is reported is computed with the
 // same float expression, in the same order, as MatchLinear, so the results are bit-identical.
 
+// Hot loops compiled twice, with and without the popcnt instruction, and picked at load time by an
+// ifunc resolver. ThreadSanitizer instruments that resolver too, and it then runs before the
+// sanitizer's runtime is set up and crashes the program at start, so a TSan build keeps one version.
+#if defined(__SANITIZE_THREAD__)
+#define HT_TSAN_BUILD 1
+#elif defined(__has_feature)
+#if __has_feature(thread_sanitizer)
+#define HT_TSAN_BUILD 1
+#endif
+#endif
+#ifdef HT_TSAN_BUILD
+#define HT_POPCNT_CLONES
+#else
+#define HT_POPCNT_CLONES __attribute__((target_clones("popcnt", "default")))
+#endif
+
 namespace headtrack {
 namespace {
 
@@ -109,8 +125,8 @@ std::vector<float>& CentreDistanceScratch() {
 
 // Searches one partition. For heads (`best` not null): offers every member that may be among the
 // n best by D and lowers *best_d0 to the smallest D0 seen. For no-heads (`best` null): only the
-// smallest D0. Compiled twice, with and without the popcnt instruction, and picked at load time.
-__attribute__((target_clones("popcnt", "default"))) void SearchPartition(
+// smallest D0. Compiled twice (HT_POPCNT_CLONES).
+HT_POPCNT_CLONES void SearchPartition(
     const MatchIndex::Partition& p, const Weights& k, const Probe& q, bool use_window, int n,
     std::vector<Match>* best, float* best_d0, MatchIndexStats* stats) {
   const int groups = p.groups();
@@ -192,10 +208,8 @@ __attribute__((target_clones("popcnt", "default"))) void SearchPartition(
 }
 
 // D0 from representative `from` (a probe) to every listed member, into `out`.
-__attribute__((target_clones("popcnt", "default"))) void DistancesFrom(const Weights& k, const Probe& from,
-                                                                       const Model::ScanTable& t,
-                                                                       const std::vector<int32_t>& members,
-                                                                       std::vector<float>* out) {
+HT_POPCNT_CLONES void DistancesFrom(const Weights& k, const Probe& from, const Model::ScanTable& t,
+                                    const std::vector<int32_t>& members, std::vector<float>* out) {
   const int stride = 4 * k.words;
   for (size_t i = 0; i < members.size(); ++i) {
     const int r = members[i];
