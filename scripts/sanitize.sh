@@ -19,11 +19,11 @@ locked() {
   if [ -n "${HEADTRACK_BUILD_LOCK:-}" ]; then flock "$HEADTRACK_BUILD_LOCK" "$@"; else "$@"; fi
 }
 
-# configure <dir> <compile flags> [<link flags>]: -O1 keeps the tests fast enough while leaving
-# asserts on.
+# configure <dir> <compile flags> [<link flags>] [<debug info flag>]: -O1 keeps the tests fast
+# enough while leaving asserts on; line tables are enough for the reports' file:line.
 configure() {
   locked env CXX=clang++ cmake -S . -B "$1" -DCMAKE_BUILD_TYPE=RelWithDebInfo \
-    -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -gline-tables-only" \
+    -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 ${4:--gline-tables-only}" \
     -DCMAKE_CXX_FLAGS="$2" -DCMAKE_EXE_LINKER_FLAGS="${3:-$2}" >/dev/null
 }
 
@@ -52,8 +52,10 @@ for stage in $stages; do
       mkdir -p build-tsan
       clang++ -std=c++17 -O1 -fsanitize=thread -shared -fPIC -o build-tsan/libtsan_absl_sync.so \
         tests/sanitizers/tsan_absl_sync.cc -ldl
+      # Full debug information: inlined gRPC frames then carry their qualified names, which the
+      # suppressions match.
       configure build-tsan "-fsanitize=thread -fno-omit-frame-pointer" \
-        "-fsanitize=thread $root/build-tsan/libtsan_absl_sync.so"
+        "-fsanitize=thread $root/build-tsan/libtsan_absl_sync.so" -g
       locked cmake --build build-tsan -j"$jobs" --target service_tests soak_tests
       echo "sanitize: tsan build took $((SECONDS - start)) s"
       start=$SECONDS
