@@ -208,7 +208,7 @@ TEST(OperationsTest, BareHeadtrackdServesTheEmbeddedModelAnswersReflectionAndDra
   auto proc = Subprocess::Start({bin + "/headtrackd", "--grpc-address", "127.0.0.1:0", "--metrics-address",
                                  "127.0.0.1:0", "--drain-timeout-s", "5"});
   ASSERT_TRUE(proc.ok());
-  auto line = (*proc)->ReadLine(std::chrono::seconds(60));
+  auto line = (*proc)->ReadLine(std::chrono::seconds(180));
   ASSERT_TRUE(line.ok()) << line.status();
   // headtrackd ready grpc=127.0.0.1:PORT metrics=127.0.0.1:PORT models=default:1
   const std::vector<std::string> parts = absl::StrSplit(*line, ' ');

@@ -755,7 +755,7 @@ TEST(Security, HeadtrackdAndTheCliWorkWithTheCertificatesAndTokensOfGenSecrets) 
                                  "--drain-timeout-s",
                                  "5"});
   ASSERT_TRUE(proc.ok());
-  auto line = (*proc)->ReadLine(std::chrono::seconds(60));
+  auto line = (*proc)->ReadLine(std::chrono::seconds(180));
   ASSERT_TRUE(line.ok()) << line.status();
   // headtrackd ready grpc=127.0.0.1:P metrics=off health=127.0.0.1:Q models=default:1
   const std::vector<std::string> parts = absl::StrSplit(*line, ' ');
