@@ -2,8 +2,8 @@
 # Builds headtrack with clang's sanitizers and runs the tests under them:
 #   asan  build-asan/: AddressSanitizer (with LeakSanitizer) + UndefinedBehaviorSanitizer, every
 #         ctest test (core, service, fuzz corpus replays, deploy).
-#   tsan  build-tsan/: ThreadSanitizer, the server and client tests (tests/service/, but for the
-#         soak test: see below).
+#   tsan  build-tsan/: ThreadSanitizer, the server and client tests (tests/service/, the soak
+#         test included).
 # Any sanitizer report fails its test, so the script exits non-zero unless both runs are clean.
 #
 # Environment: SANITIZE_STAGES (default "asan tsan"), HEADTRACK_BUILD_LOCK (a file: configure and
@@ -62,12 +62,12 @@ for stage in $stages; do
       # Only the tests of tests/service/ (ctest in that build subdirectory). ignore_noninstrumented_modules:
       # no reports from the memcpy, free and friends that uninstrumented gRPC, Abseil and Protobuf call
       # on their own data; tests/sanitizers/tsan.supp lists the rest, each with its reason.
-      # The soak test is left out for now: under its two minutes of timed waits on one shared
-      # absl::Notification the Abseil annotation library above reads a condition after its waiter
-      # returned (a fault of that library, not of the code under test), which ends the run.
+      # The soak test runs for 30 s here (HEADTRACK_SOAK_SECONDS; its full two minutes run in the
+      # normal build): long enough for every kind of event it injects, several times over.
       # FaultsTest.*MemoryBounded is left out as under ASan: TSan's shadow memory multiplies RSS.
       TSAN_OPTIONS="halt_on_error=1:second_deadlock_stack=1:ignore_noninstrumented_modules=1:suppressions=$root/tests/sanitizers/tsan.supp" \
-        ctest --test-dir build-tsan/tests/service --output-on-failure -j"$jobs" -E '^SoakTest\.|MemoryBounded$'
+        HEADTRACK_SOAK_SECONDS="${HEADTRACK_SOAK_SECONDS:-30}" \
+        ctest --test-dir build-tsan/tests/service --output-on-failure -j"$jobs" -E 'MemoryBounded$'
       echo "sanitize: tsan tests took $((SECONDS - start)) s"
       ;;
     *)

@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Installs what the tests need, builds, and runs the whole test suite through CTest; then the same
-# tests under ASan+UBSan (scripts/sanitize.sh) and every fuzz target for FUZZ_SECONDS
+# tests under ASan+UBSan and the server and client tests under TSan (scripts/sanitize.sh), and
+# every fuzz target for FUZZ_SECONDS
 # (scripts/fuzz.sh). Prints how long each stage took.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -15,9 +16,7 @@ stage_done "build"
 jobs="$(nproc 2>/dev/null || echo 2)"
 ctest --test-dir build --output-on-failure -j"$jobs"
 stage_done "ctest"
-# The TSan stage (SANITIZE_STAGES=tsan) still reports races inside uninstrumented gRPC that the
-# suppressions do not cover yet, so the suite runs the ASan+UBSan stage only.
-SANITIZE_STAGES="${SANITIZE_STAGES:-asan}" bash scripts/sanitize.sh
-stage_done "sanitize.sh (${SANITIZE_STAGES:-asan})"
+SANITIZE_STAGES="${SANITIZE_STAGES:-asan tsan}" bash scripts/sanitize.sh
+stage_done "sanitize.sh (${SANITIZE_STAGES:-asan tsan})"
 bash scripts/fuzz.sh
 stage_done "fuzz.sh"

@@ -70,11 +70,19 @@ void* Real(const char* prefix, const char* rest) {
 // it blocks, or the one unlocking. Each evaluation is therefore annotated as its own critical
 // section (acquire, evaluate, release), so that the guarded data it reads is ordered with the
 // writes of the other holders.
+//
+// The waiter publishes the AnnotatedCondition itself (Publish(), a release on its address, before
+// the real wait enqueues it) and each evaluation first acquires it: a waiter that enters through
+// LockWhen* holds no lock yet, and otherwise an unlocking thread's read of the waiter's stack, where
+// this object lives, is reported against whatever the waiter last wrote at that address.
 struct AnnotatedCondition {
   const absl::Condition* cond;
   const absl::Mutex* mu;
 
+  void Publish() const { Release(this); }
+
   static bool Eval(void* arg) {
+    Acquire(arg);
     const auto* self = static_cast<const AnnotatedCondition*>(arg);
     Acquire(self->mu);
     const bool r = self->cond->Eval();
@@ -117,18 +125,21 @@ bool Mutex::ReaderTryLock() {
 void Mutex::LockWhen(const Condition& cond) {
   AnnotatedCondition annotated{&cond, this};
   const Condition wrapped(&AnnotatedCondition::Eval, &annotated);
+  annotated.Publish();
   REAL("_ZN", "5Mutex8LockWhenERKNS0_9ConditionE", void (*)(Mutex*, const Condition&))(this, wrapped);
   Acquire(this);
 }
 void Mutex::ReaderLockWhen(const Condition& cond) {
   AnnotatedCondition annotated{&cond, this};
   const Condition wrapped(&AnnotatedCondition::Eval, &annotated);
+  annotated.Publish();
   REAL("_ZN", "5Mutex14ReaderLockWhenERKNS0_9ConditionE", void (*)(Mutex*, const Condition&))(this, wrapped);
   Acquire(this);
 }
 bool Mutex::LockWhenWithTimeout(const Condition& cond, Duration timeout) {
   AnnotatedCondition annotated{&cond, this};
   const Condition wrapped(&AnnotatedCondition::Eval, &annotated);
+  annotated.Publish();
   const bool r = REAL("_ZN", "5Mutex19LockWhenWithTimeoutERKNS0_9ConditionENS0_8DurationE",
                       bool (*)(Mutex*, const Condition&, Duration))(this, wrapped, timeout);
   Acquire(this);  // held on return either way
@@ -137,6 +148,7 @@ bool Mutex::LockWhenWithTimeout(const Condition& cond, Duration timeout) {
 bool Mutex::LockWhenWithDeadline(const Condition& cond, Time deadline) {
   AnnotatedCondition annotated{&cond, this};
   const Condition wrapped(&AnnotatedCondition::Eval, &annotated);
+  annotated.Publish();
   const bool r = REAL("_ZN", "5Mutex20LockWhenWithDeadlineERKNS0_9ConditionENS0_4TimeE",
                       bool (*)(Mutex*, const Condition&, Time))(this, wrapped, deadline);
   Acquire(this);
@@ -145,6 +157,7 @@ bool Mutex::LockWhenWithDeadline(const Condition& cond, Time deadline) {
 bool Mutex::ReaderLockWhenWithTimeout(const Condition& cond, Duration timeout) {
   AnnotatedCondition annotated{&cond, this};
   const Condition wrapped(&AnnotatedCondition::Eval, &annotated);
+  annotated.Publish();
   const bool r = REAL("_ZN", "5Mutex25ReaderLockWhenWithTimeoutERKNS0_9ConditionENS0_8DurationE",
                       bool (*)(Mutex*, const Condition&, Duration))(this, wrapped, timeout);
   Acquire(this);
@@ -153,6 +166,7 @@ bool Mutex::ReaderLockWhenWithTimeout(const Condition& cond, Duration timeout) {
 bool Mutex::ReaderLockWhenWithDeadline(const Condition& cond, Time deadline) {
   AnnotatedCondition annotated{&cond, this};
   const Condition wrapped(&AnnotatedCondition::Eval, &annotated);
+  annotated.Publish();
   const bool r = REAL("_ZN", "5Mutex26ReaderLockWhenWithDeadlineERKNS0_9ConditionENS0_4TimeE",
                       bool (*)(Mutex*, const Condition&, Time))(this, wrapped, deadline);
   Acquire(this);
@@ -162,6 +176,7 @@ bool Mutex::ReaderLockWhenWithDeadline(const Condition& cond, Time deadline) {
 void Mutex::Await(const Condition& cond) {
   AnnotatedCondition annotated{&cond, this};
   const Condition wrapped(&AnnotatedCondition::Eval, &annotated);
+  annotated.Publish();
   Release(this);
   REAL("_ZN", "5Mutex5AwaitERKNS0_9ConditionE", void (*)(Mutex*, const Condition&))(this, wrapped);
   Acquire(this);
@@ -169,6 +184,7 @@ void Mutex::Await(const Condition& cond) {
 bool Mutex::AwaitWithTimeout(const Condition& cond, Duration timeout) {
   AnnotatedCondition annotated{&cond, this};
   const Condition wrapped(&AnnotatedCondition::Eval, &annotated);
+  annotated.Publish();
   Release(this);
   const bool r = REAL("_ZN", "5Mutex16AwaitWithTimeoutERKNS0_9ConditionENS0_8DurationE",
                       bool (*)(Mutex*, const Condition&, Duration))(this, wrapped, timeout);
@@ -178,6 +194,7 @@ bool Mutex::AwaitWithTimeout(const Condition& cond, Duration timeout) {
 bool Mutex::AwaitWithDeadline(const Condition& cond, Time deadline) {
   AnnotatedCondition annotated{&cond, this};
   const Condition wrapped(&AnnotatedCondition::Eval, &annotated);
+  annotated.Publish();
   Release(this);
   const bool r = REAL("_ZN", "5Mutex17AwaitWithDeadlineERKNS0_9ConditionENS0_4TimeE",
                       bool (*)(Mutex*, const Condition&, Time))(this, wrapped, deadline);

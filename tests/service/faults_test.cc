@@ -400,15 +400,26 @@ TEST(FaultsTest, StreamsBeyondTheConfiguredLimitAreResourceExhausted) {
   }
   auto fourth = (*c)->OpenTrackStream(ConfigFor(seq, "m"));
   ASSERT_TRUE(fourth.ok());
-  (*fourth)->Send(FrameOf(seq, 0)).IgnoreError();
-  // The client library answers the frame the refused stream could not deliver with the stream's
-  // status, as an in-band error.
-  auto refused = (*fourth)->Receive();
-  ASSERT_TRUE(refused.ok()) << refused.status();
-  EXPECT_EQ(refused->error().code(), static_cast<int>(absl::StatusCode::kResourceExhausted))
-      << refused->error().message();
-  std::printf("the 4th stream over a limit of 3: %s: %s\n", CodeName(refused->error().code()).c_str(),
-              refused->error().message().c_str());
+  // The server refuses the stream as soon as it opens, so the refusal reaches the client either
+  // before the frame is sent (Send() then returns the stream's status) or after (the client library
+  // answers the frame it could not deliver with that status, as an in-band error). Which one comes
+  // first is a matter of timing; both must carry RESOURCE_EXHAUSTED.
+  const absl::Status sent = (*fourth)->Send(FrameOf(seq, 0));
+  int refused_code;
+  std::string refused_message;
+  if (sent.ok()) {
+    auto refused = (*fourth)->Receive();
+    ASSERT_TRUE(refused.ok()) << refused.status();
+    ASSERT_TRUE(refused->has_error()) << "the 4th stream's frame was tracked";
+    refused_code = refused->error().code();
+    refused_message = refused->error().message();
+  } else {
+    refused_code = static_cast<int>(sent.code());
+    refused_message = std::string(sent.message());
+  }
+  EXPECT_EQ(refused_code, static_cast<int>(absl::StatusCode::kResourceExhausted)) << refused_message;
+  std::printf("the 4th stream over a limit of 3 (%s): %s: %s\n", sent.ok() ? "in-band" : "from Send()",
+              CodeName(refused_code).c_str(), refused_message.c_str());
   // Closing one frees its slot.
   EXPECT_TRUE(open[0]->Close().ok());
   open.erase(open.begin());
