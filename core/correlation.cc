@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 namespace headtrack {
 
@@ -110,7 +111,17 @@ double PatchSum(const Patch& p) {
 
 }  // namespace
 
-float PatchCorrelationAt(const CorrelationFrame& frame, const Patch& stored, double stored_sum, int dx, int dy) {
+namespace {
+
+// The correlation at (dx, dy), or kAbandoned as soon as the rows summed so far prove that it is at
+// least `bound`. Every row adds a non-negative term and float addition and division are monotonic,
+// so the final value is at least partial / n; partial >= bound * n (exact in double: a float
+// times an int below 2^29) therefore rules out any value below `bound`. With an infinite bound it
+// never abandons and is PatchCorrelationAt itself, so both give the same bits.
+constexpr float kAbandoned = std::numeric_limits<float>::infinity();
+
+float CorrelationBelow(const CorrelationFrame& frame, const Patch& stored, double stored_sum, int dx, int dy,
+                       float bound) {
   const DepthImage& image = frame.image();
   const int cols = static_cast<int>(image.cols()), rows = static_cast<int>(image.rows());
   const int n = stored.width * stored.height;
@@ -119,6 +130,7 @@ float PatchCorrelationAt(const CorrelationFrame& frame, const Patch& stored, dou
   const double sum_i = frame.SumIn(x0, y0, x0 + stored.width, y0 + stored.height);
   if (sum_i <= 0 || stored_sum <= 0) return kNoCorrelation;
   const float inv_i = static_cast<float>(n / sum_i), inv_j = static_cast<float>(n / stored_sum);
+  const double limit = static_cast<double>(bound) * n;
   // The part of the shifted patch that lies inside the image; outside it the image counts as 0, so
   // those stored pixels contribute inv_j * value each.
   const int c0 = std::max(0, -x0), c1 = std::min(stored.width, cols - x0);
@@ -136,9 +148,16 @@ float PatchCorrelationAt(const CorrelationFrame& frame, const Patch& stored, dou
     }
     total += row_total;
     overlap_stored += row_stored;
+    if (total >= limit) return kAbandoned;
   }
   total += inv_j * std::max(0.f, static_cast<float>(stored_sum) - overlap_stored);
   return total / n;
+}
+
+}  // namespace
+
+float PatchCorrelationAt(const CorrelationFrame& frame, const Patch& stored, double stored_sum, int dx, int dy) {
+  return CorrelationBelow(frame, stored, stored_sum, dx, dy, kAbandoned);
 }
 
 float PatchCorrelationAtScalar(const DepthImage& image, const Patch& stored, int dx, int dy) {
@@ -182,6 +201,11 @@ Alignment AlignPatchCoarseToFine(const DepthImage& image, const Patch& stored, i
   return AlignPatchCoarseToFine(frame, stored, radius);
 }
 
+// Both searches below evaluate the shifts in the order of the plain search and keep a shift only
+// when it beats the best so far by 1e-6, so an evaluation is abandoned once it cannot (see
+// CorrelationBelow): the chosen shift and its correlation are those of evaluating every shift to the
+// end. Abandoned values are never cached; the sub-pixel parabola gets exact ones.
+
 Alignment AlignPatch(const CorrelationFrame& frame, const Patch& stored, int radius) {
   const double stored_sum = PatchSum(stored);
   const int side = 2 * radius + 1;
@@ -190,21 +214,27 @@ Alignment AlignPatch(const CorrelationFrame& frame, const Patch& stored, int rad
   best.correlation = PatchCorrelationAt(frame, stored, stored_sum, 0, 0);
   for (int dy = -radius; dy <= radius; ++dy) {
     for (int dx = -radius; dx <= radius; ++dx) {
-      const float c = (dx == 0 && dy == 0) ? best.correlation : PatchCorrelationAt(frame, stored, stored_sum, dx, dy);
+      const float bound = best.correlation - 1e-6f;
+      const float c = (dx == 0 && dy == 0) ? best.correlation
+                                           : CorrelationBelow(frame, stored, stored_sum, dx, dy, bound);
       grid[(dy + radius) * side + dx + radius] = c;
-      if (c < best.correlation - 1e-6f) {
+      if (c < bound) {
         best.dx = dx;
         best.dy = dy;
         best.correlation = c;
       }
     }
   }
-  const int bx = best.dx + radius, by = best.dy + radius;
-  if (bx > 0 && bx < side - 1) {
-    best.sub_dx = ParabolaVertex(grid[by * side + bx - 1], grid[by * side + bx], grid[by * side + bx + 1]);
+  auto exact = [&](int dx, int dy) {
+    float& g = grid[(dy + radius) * side + dx + radius];
+    if (g == kAbandoned) g = PatchCorrelationAt(frame, stored, stored_sum, dx, dy);
+    return g;
+  };
+  if (best.dx > -radius && best.dx < radius) {
+    best.sub_dx = ParabolaVertex(exact(best.dx - 1, best.dy), best.correlation, exact(best.dx + 1, best.dy));
   }
-  if (by > 0 && by < side - 1) {
-    best.sub_dy = ParabolaVertex(grid[(by - 1) * side + bx], grid[by * side + bx], grid[(by + 1) * side + bx]);
+  if (best.dy > -radius && best.dy < radius) {
+    best.sub_dy = ParabolaVertex(exact(best.dx, best.dy - 1), best.correlation, exact(best.dx, best.dy + 1));
   }
   return best;
 }
@@ -214,7 +244,7 @@ Alignment AlignPatchCoarseToFine(const CorrelationFrame& frame, const Patch& sto
   const double stored_sum = PatchSum(stored);
   const int side = 2 * radius + 1;
   float grid[33 * 33];
-  std::fill(grid, grid + side * side, -1.f);
+  std::fill(grid, grid + side * side, -1.f);  // -1: not evaluated to the end yet
   auto at = [&](int dx, int dy) {
     float& g = grid[(dy + radius) * side + dx + radius];
     if (g < 0.f) g = PatchCorrelationAt(frame, stored, stored_sum, dx, dy);
@@ -224,8 +254,15 @@ Alignment AlignPatchCoarseToFine(const CorrelationFrame& frame, const Patch& sto
   best.correlation = at(0, 0);
   auto consider = [&](int dx, int dy) {
     if (dx < -radius || dx > radius || dy < -radius || dy > radius) return;
-    const float c = at(dx, dy);
-    if (c < best.correlation - 1e-6f) {
+    const float bound = best.correlation - 1e-6f;
+    float& g = grid[(dy + radius) * side + dx + radius];
+    float c = g;
+    if (c < 0.f) {
+      c = CorrelationBelow(frame, stored, stored_sum, dx, dy, bound);
+      if (c == kAbandoned) return;
+      g = c;
+    }
+    if (c < bound) {
       best.dx = dx;
       best.dy = dy;
       best.correlation = c;

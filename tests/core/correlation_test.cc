@@ -3,7 +3,9 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cstring>
 #include <random>
+#include <vector>
 
 namespace headtrack {
 namespace {
@@ -198,6 +200,167 @@ TEST(Correlation, VectorizedPathAgreesWithTheScalarLoopOnRandomPatchesAndShifts)
     ++compared;
   }
   EXPECT_GT(compared, 150);
+}
+
+}  // namespace
+}  // namespace headtrack
+
+namespace headtrack {
+namespace {
+
+// The searches as they were before evaluations could be abandoned: every shift evaluated to the
+// end with PatchCorrelationAt and cached. The abandoning searches must give the same bits.
+float ParabolaVertexReference(float lo, float mid, float hi) {
+  const float curvature = lo - 2 * mid + hi;
+  if (!(curvature > 1e-6f)) return 0.f;
+  return std::clamp(0.5f * (lo - hi) / curvature, -0.5f, 0.5f);
+}
+
+double PatchSumReference(const Patch& p) {
+  double s = 0;
+  for (const float v : p.depth_m) s += v;
+  return s;
+}
+
+Alignment AlignPatchReference(const CorrelationFrame& frame, const Patch& stored, int radius) {
+  const double stored_sum = PatchSumReference(stored);
+  const int side = 2 * radius + 1;
+  std::vector<float> grid(side * side);
+  Alignment best;
+  best.correlation = PatchCorrelationAt(frame, stored, stored_sum, 0, 0);
+  for (int dy = -radius; dy <= radius; ++dy) {
+    for (int dx = -radius; dx <= radius; ++dx) {
+      const float c = (dx == 0 && dy == 0) ? best.correlation : PatchCorrelationAt(frame, stored, stored_sum, dx, dy);
+      grid[(dy + radius) * side + dx + radius] = c;
+      if (c < best.correlation - 1e-6f) {
+        best.dx = dx;
+        best.dy = dy;
+        best.correlation = c;
+      }
+    }
+  }
+  const int bx = best.dx + radius, by = best.dy + radius;
+  if (bx > 0 && bx < side - 1) {
+    best.sub_dx = ParabolaVertexReference(grid[by * side + bx - 1], grid[by * side + bx], grid[by * side + bx + 1]);
+  }
+  if (by > 0 && by < side - 1) {
+    best.sub_dy = ParabolaVertexReference(grid[(by - 1) * side + bx], grid[by * side + bx], grid[(by + 1) * side + bx]);
+  }
+  return best;
+}
+
+Alignment AlignPatchCoarseToFineReference(const CorrelationFrame& frame, const Patch& stored, int radius) {
+  if (radius < 2) return AlignPatchReference(frame, stored, radius);
+  const double stored_sum = PatchSumReference(stored);
+  const int side = 2 * radius + 1;
+  std::vector<float> grid(side * side, -1.f);
+  auto at = [&](int dx, int dy) {
+    float& g = grid[(dy + radius) * side + dx + radius];
+    if (g < 0.f) g = PatchCorrelationAt(frame, stored, stored_sum, dx, dy);
+    return g;
+  };
+  Alignment best;
+  best.correlation = at(0, 0);
+  auto consider = [&](int dx, int dy) {
+    if (dx < -radius || dx > radius || dy < -radius || dy > radius) return;
+    const float c = at(dx, dy);
+    if (c < best.correlation - 1e-6f) {
+      best.dx = dx;
+      best.dy = dy;
+      best.correlation = c;
+    }
+  };
+  for (int dy = -(radius / 2) * 2; dy <= radius; dy += 2) {
+    for (int dx = -(radius / 2) * 2; dx <= radius; dx += 2) consider(dx, dy);
+  }
+  const int cx = best.dx, cy = best.dy;
+  for (int dy = -1; dy <= 1; ++dy) {
+    for (int dx = -1; dx <= 1; ++dx) consider(cx + dx, cy + dy);
+  }
+  if (best.dx > -radius && best.dx < radius) {
+    best.sub_dx = ParabolaVertexReference(at(best.dx - 1, best.dy), best.correlation, at(best.dx + 1, best.dy));
+  }
+  if (best.dy > -radius && best.dy < radius) {
+    best.sub_dy = ParabolaVertexReference(at(best.dx, best.dy - 1), best.correlation, at(best.dx, best.dy + 1));
+  }
+  return best;
+}
+
+// A 48x40 scene of smooth blobs at different depths with noise and holes, and patches cut from a
+// shifted, rescaled copy of it (so that the best shift is usually near the true one and its
+// neighbours are close competitors) or from random places (so that most shifts are poor).
+struct AlignmentCase {
+  DepthImage image;
+  Patch patch;
+  int radius;
+};
+
+AlignmentCase RandomAlignmentCase(std::mt19937* rng, int trial) {
+  std::uniform_real_distribution<float> unit(0.f, 1.f);
+  std::uniform_int_distribution<int> coin(0, 3);
+  const int rows = 40, cols = 48;
+  auto scene = [&](float ox, float oy, float noise) {
+    DepthImage img = DepthImage::Zero(rows, cols);
+    for (int r = 0; r < rows; ++r) {
+      for (int c = 0; c < cols; ++c) {
+        const float x = c - ox, y = r - oy;
+        float d = 0.f;
+        if ((x - 24) * (x - 24) / 80.f + (y - 18) * (y - 18) / 120.f < 1.f) d = 1.0f + 0.002f * ((x - 24) * (x - 24) + (y - 18) * (y - 18));
+        if (x < 8 && y > 20) d = 1.6f;
+        if (d > 0.f) d += noise * (unit(*rng) - 0.5f);
+        if (unit(*rng) < 0.03f) d = 0.f;
+        img(r, c) = d;
+      }
+    }
+    return img;
+  };
+  AlignmentCase k;
+  k.radius = 1 + trial % 6;
+  const int sx = std::uniform_int_distribution<int>(-k.radius, k.radius)(*rng);
+  const int sy = std::uniform_int_distribution<int>(-k.radius, k.radius)(*rng);
+  const float noise = trial % 3 == 0 ? 0.f : 0.02f * unit(*rng);
+  k.image = scene(0.f, 0.f, noise);
+  const DepthImage source = (trial % 4 == 3 ? 1.0f : 1.0f + 0.2f * unit(*rng)) * scene(-sx, -sy, noise);
+  const int w = 4 + std::uniform_int_distribution<int>(0, 16)(*rng);
+  const int h = 4 + std::uniform_int_distribution<int>(0, 16)(*rng);
+  // Mostly around the blob; sometimes at the border, so that shifts leave the image.
+  const int x0 = coin(*rng) == 0 ? std::uniform_int_distribution<int>(0, cols - w)(*rng)
+                                 : std::clamp(24 - w / 2 + std::uniform_int_distribution<int>(-4, 4)(*rng), 0, cols - w);
+  const int y0 = coin(*rng) == 0 ? std::uniform_int_distribution<int>(0, rows - h)(*rng)
+                                 : std::clamp(18 - h / 2 + std::uniform_int_distribution<int>(-4, 4)(*rng), 0, rows - h);
+  k.patch = CutPatch(source, Window{double(x0), double(y0), double(x0 + w), double(y0 + h)});
+  return k;
+}
+
+void ExpectSameAlignment(const Alignment& got, const Alignment& want, int trial) {
+  EXPECT_EQ(got.dx, want.dx) << "trial " << trial;
+  EXPECT_EQ(got.dy, want.dy) << "trial " << trial;
+  // Bit for bit: the weights of the interpolation use these values.
+  EXPECT_EQ(std::memcmp(&got.correlation, &want.correlation, sizeof(float)), 0)
+      << "trial " << trial << ": " << got.correlation << " vs " << want.correlation;
+  EXPECT_EQ(std::memcmp(&got.sub_dx, &want.sub_dx, sizeof(float)), 0) << "trial " << trial;
+  EXPECT_EQ(std::memcmp(&got.sub_dy, &want.sub_dy, sizeof(float)), 0) << "trial " << trial;
+}
+
+TEST(Correlation, AbandoningSearchesChooseTheSameShiftsAndValuesAsTheExhaustiveOnesOnRandomPatches) {
+  std::mt19937 rng(11);
+  int shifted = 0, refined = 0;
+  for (int trial = 0; trial < 3000; ++trial) {
+    const AlignmentCase k = RandomAlignmentCase(&rng, trial);
+    const CorrelationFrame frame(k.image);
+    const Alignment full = AlignPatch(frame, k.patch, k.radius);
+    ExpectSameAlignment(full, AlignPatchReference(frame, k.patch, k.radius), trial);
+    const Alignment coarse = AlignPatchCoarseToFine(frame, k.patch, k.radius);
+    ExpectSameAlignment(coarse, AlignPatchCoarseToFineReference(frame, k.patch, k.radius), trial);
+    // The image-only overloads too.
+    ExpectSameAlignment(AlignPatchCoarseToFine(k.image, k.patch, k.radius), coarse, trial);
+    shifted += full.dx != 0 || full.dy != 0;
+    refined += full.sub_dx != 0.f && full.sub_dy != 0.f;
+    if (HasFailure()) break;
+  }
+  // The cases exercise what they should: many non-zero shifts and sub-pixel refinements.
+  EXPECT_GT(shifted, 1000);
+  EXPECT_GT(refined, 500);
 }
 
 }  // namespace
