@@ -72,7 +72,7 @@ grpc::ServerUnaryReactor* HeadTrackerService::TrackFrame(grpc::CallbackServerCon
 }
 
 grpc::ServerBidiReactor<v1::TrainRequest, v1::TrainResponse>* HeadTrackerService::Train(grpc::CallbackServerContext*) {
-  return new TrainReactor(deps_.runner, deps_.metrics, deps_.drain, deps_.max_upload_bytes);
+  return new TrainReactor(deps_.runner, deps_.metrics, deps_.drain, deps_.max_upload_bytes, deps_.train_streams);
 }
 
 grpc::ServerUnaryReactor* HeadTrackerService::ListModels(grpc::CallbackServerContext* context,

@@ -30,6 +30,8 @@ struct ServiceDeps {
   int64_t max_upload_bytes = int64_t{1} << 30;
   // Open Track streams beyond the limit end at once with RESOURCE_EXHAUSTED.
   StreamLimiter* streams = nullptr;
+  // The same for open Train streams.
+  StreamLimiter* train_streams = nullptr;
 };
 
 class HeadTrackerService final : public v1::HeadTracker::CallbackService {

@@ -33,6 +33,8 @@ flags:
   --max-versions N              versions of each model kept loaded (default 3; 0: all)
   --training-threads N          trainer threads (default 1)
   --max-streams N               open Track streams allowed; more get RESOURCE_EXHAUSTED (default 0: no limit)
+  --max-train-streams N         open Train streams allowed, each buffering up to 1 GiB of upload
+                                (default 8; 0: no limit)
   --stream-window-bytes N       inbound flow-control window per stream (default 262144; 0: grow freely)
   --embedded-preset P           simulator preset of the built-in default model: paper (default,
                                 subjects s01-s06, a few seconds) or quick (under a second)
@@ -59,7 +61,7 @@ int main(int argc, char** argv) {
   const std::vector<std::string> value_flags = {
       "grpc-address",      "metrics-address", "model-repository",      "data-root",    "poll-interval-ms",
       "max-message-bytes", "drain-timeout-s", "max-connection-age-ms", "max-versions", "training-threads",
-      "embedded-preset",   "max-streams",     "tls-cert",              "tls-key",      "tls-client-ca",
+      "embedded-preset",   "max-streams",     "max-train-streams", "tls-cert",              "tls-key",      "tls-client-ca",
       "admin-token-file",  "track-token-file", "health-address",
       "stream-window-bytes"};
   std::map<std::string, std::string> flags;
@@ -118,6 +120,7 @@ int main(int argc, char** argv) {
                                                  {"max-versions", &options.max_versions},
                                                  {"training-threads", &options.training_threads},
                                                  {"max-streams", &options.max_streams},
+                                                 {"max-train-streams", &options.max_train_streams},
                                                  {"stream-window-bytes", &options.stream_window_bytes}}) {
     if (!get_int(name, field)) return UsageError(absl::StrCat("--", name, " needs an integer"));
   }

@@ -72,6 +72,7 @@ absl::Status ServerOptions::Validate() const {
   if (training_threads < 1) return absl::InvalidArgumentError("--training-threads must be >= 1");
   if (max_upload_bytes < 1) return absl::InvalidArgumentError("max_upload_bytes must be positive");
   if (max_streams < 0) return absl::InvalidArgumentError("--max-streams must be >= 0");
+  if (max_train_streams < 0) return absl::InvalidArgumentError("--max-train-streams must be >= 0");
   if (stream_window_bytes != 0 && stream_window_bytes < 65535) {
     return absl::InvalidArgumentError("--stream-window-bytes must be 0 or at least 65535");
   }
@@ -113,6 +114,7 @@ absl::StatusOr<std::unique_ptr<HeadtrackServer>> HeadtrackServer::Start(ServerOp
   s->runner_ = std::make_unique<TrainingRunner>(training, s->repository_.get(), s->metrics_.get());
   s->drain_ = std::make_unique<DrainRegistry>();
   s->streams_ = std::make_unique<StreamLimiter>(options.max_streams);
+  s->train_streams_ = std::make_unique<StreamLimiter>(options.max_train_streams);
   // Polling starts once the server is built (below); the loader also runs LoadModel/UnloadModel.
   s->loader_ = std::make_unique<BackgroundLoader>(s->repository_.get(),
                                                   options.model_repository.empty() || options.poll_interval_ms <= 0
@@ -126,6 +128,7 @@ absl::StatusOr<std::unique_ptr<HeadtrackServer>> HeadtrackServer::Start(ServerOp
   deps.loader = s->loader_.get();
   deps.max_upload_bytes = options.max_upload_bytes;
   deps.streams = s->streams_.get();
+  deps.train_streams = s->train_streams_.get();
   s->service_ = std::make_unique<HeadTrackerService>(deps);
   s->bench_ = std::make_unique<BenchService>(s->metrics_.get());
   s->authorizer_ = std::make_unique<TokenAuthorizer>(std::move(admin_token), std::move(track_token));

@@ -65,6 +65,10 @@ struct ServerOptions {
   int64_t max_upload_bytes = int64_t{1} << 30;
   // Open Track streams; the next one ends at once with RESOURCE_EXHAUSTED. 0 means no limit.
   int max_streams = 0;
+  // Open Train streams (each may buffer up to max_upload_bytes); the next one ends at once with
+  // RESOURCE_EXHAUSTED. 0 means no limit. The default covers the running job, the full training
+  // queue and a few uploads in progress.
+  int max_train_streams = 8;
   // Inbound HTTP/2 flow-control window of each stream: the most a client can have in flight to
   // the server on one stream, and so the frames a stream that stops reading can park in it.
   // 0 lets gRPC grow windows without bound. The default holds 16 frames of 64x64 float32 metres.
@@ -124,6 +128,7 @@ class HeadtrackServer {
   std::unique_ptr<TrainingRunner> runner_;
   std::unique_ptr<DrainRegistry> drain_;
   std::unique_ptr<StreamLimiter> streams_;
+  std::unique_ptr<StreamLimiter> train_streams_;
   std::unique_ptr<BackgroundLoader> loader_;
   std::unique_ptr<HeadTrackerService> service_;
   std::unique_ptr<BenchService> bench_;

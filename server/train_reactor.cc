@@ -8,8 +8,19 @@
 
 namespace headtrack::server {
 
-TrainReactor::TrainReactor(TrainingRunner* runner, Metrics* metrics, DrainRegistry* drain, int64_t max_upload_bytes)
-    : runner_(runner), metrics_(metrics), drain_(drain), max_upload_bytes_(max_upload_bytes) {
+TrainReactor::TrainReactor(TrainingRunner* runner, Metrics* metrics, DrainRegistry* drain, int64_t max_upload_bytes,
+                           StreamLimiter* streams)
+    : runner_(runner), metrics_(metrics), drain_(drain), max_upload_bytes_(max_upload_bytes), streams_(streams) {
+  // Every open Train stream may buffer up to max_upload_bytes of files, so their number is bounded
+  // before anything is read.
+  if (streams_ != nullptr) {
+    holds_slot_ = streams_->TryAcquire();
+    if (!holds_slot_) {
+      FinishEarly(grpc::Status(grpc::StatusCode::RESOURCE_EXHAUSTED,
+                               absl::StrCat("the server's limit of ", streams_->max(), " open Train streams is reached")));
+      return;
+    }
+  }
   registered_ = drain_->Add(this);
   if (!registered_) {
     FinishEarly(grpc::Status(grpc::StatusCode::UNAVAILABLE, "the server is shutting down"));
@@ -186,6 +197,7 @@ void TrainReactor::BeginDrain() { job_->cancel = true; }
 
 void TrainReactor::OnDone() {
   if (registered_) drain_->Remove(this);
+  if (holds_slot_) streams_->Release();
   delete this;
 }
 

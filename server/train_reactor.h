@@ -4,7 +4,7 @@
 // Thread safety: reactions and the runner's callbacks are serialized by mu_. The reactor finishes
 // only after the runner is done with the job, then deletes itself in OnDone().
 // Errors: INVALID_ARGUMENT for a malformed request stream, RESOURCE_EXHAUSTED beyond the upload
-// limit or a full training queue, CANCELLED when the client cancels, the job's status otherwise.
+// limit, beyond the limit of open Train streams or for a full training queue, CANCELLED when the client cancels, the job's status otherwise.
 #ifndef HEADTRACK_SERVER_TRAIN_REACTOR_H_
 #define HEADTRACK_SERVER_TRAIN_REACTOR_H_
 
@@ -18,13 +18,16 @@
 #include "proto/headtrack.pb.h"
 #include "server/drain_registry.h"
 #include "server/metrics.h"
+#include "server/stream_limiter.h"
 #include "server/training_runner.h"
 
 namespace headtrack::server {
 
 class TrainReactor : public grpc::ServerBidiReactor<v1::TrainRequest, v1::TrainResponse>, public Drainable {
  public:
-  TrainReactor(TrainingRunner* runner, Metrics* metrics, DrainRegistry* drain, int64_t max_upload_bytes);
+  // `streams` (nullable): the slots of open Train streams; a stream that gets none ends at once.
+  TrainReactor(TrainingRunner* runner, Metrics* metrics, DrainRegistry* drain, int64_t max_upload_bytes,
+               StreamLimiter* streams = nullptr);
 
   void OnReadDone(bool ok) override;
   void OnWriteDone(bool ok) override;
@@ -49,6 +52,8 @@ class TrainReactor : public grpc::ServerBidiReactor<v1::TrainRequest, v1::TrainR
   Metrics* const metrics_;
   DrainRegistry* const drain_;
   const int64_t max_upload_bytes_;
+  StreamLimiter* const streams_;
+  bool holds_slot_ = false;
   bool registered_ = false;
   v1::TrainRequest request_;
   std::shared_ptr<TrainJob> job_ = std::make_shared<TrainJob>();

@@ -436,6 +436,73 @@ TEST(FaultsTest, StreamsBeyondTheConfiguredLimitAreResourceExhausted) {
   for (auto& s : open) EXPECT_TRUE(s->Close().ok());
 }
 
+TEST(FaultsTest, TrainStreamsBeyondTheConfiguredLimitAreResourceExhausted) {
+  Disk disk;
+  server::ServerOptions options = TestServerOptions(disk.repo);
+  options.data_root = disk.data;
+  options.max_train_streams = 2;
+  auto server = StartTestServer(options);
+  ASSERT_TRUE(server.ok());
+  auto stub =
+      v1::HeadTracker::NewStub(grpc::CreateChannel((*server)->grpc_address(), grpc::InsecureChannelCredentials()));
+  // Three uploads that never finish: two get a slot and wait for more files, one is turned away at
+  // once. Which one is a matter of arrival order, so each is read on its own thread.
+  struct Upload {
+    grpc::ClientContext context;
+    std::unique_ptr<grpc::ClientReaderWriter<v1::TrainRequest, v1::TrainResponse>> stream;
+    grpc::Status status;
+    std::atomic<bool> ended{false};
+  };
+  std::array<Upload, 3> uploads;
+  std::vector<std::thread> readers;
+  for (Upload& u : uploads) {
+    u.stream = stub->Train(&u.context);
+    v1::TrainRequest r;
+    *r.mutable_config() = TrainAll("m");
+    u.stream->Write(r);
+    readers.emplace_back([&u] {
+      v1::TrainResponse response;
+      while (u.stream->Read(&response)) {
+      }
+      u.status = u.stream->Finish();
+      u.ended = true;
+    });
+  }
+  auto ended = [&] {
+    int n = 0;
+    for (const Upload& u : uploads) n += u.ended;
+    return n;
+  };
+  ASSERT_TRUE(WaitFor([&] { return ended() >= 1; }, kTimeout));
+  int refused = -1;
+  for (int i = 0; i < 3; ++i) {
+    if (uploads[i].ended) refused = i;
+  }
+  EXPECT_EQ(ended(), 1);
+  EXPECT_EQ(uploads[refused].status.error_code(), grpc::StatusCode::RESOURCE_EXHAUSTED)
+      << uploads[refused].status.error_message();
+  std::printf("the 3rd Train stream over a limit of 2: %s\n", uploads[refused].status.error_message().c_str());
+  // The other two hold their slots, so a fourth is refused too, however it is sent.
+  auto c = client::Client::Create((*server)->grpc_address());
+  ASSERT_TRUE(c.ok());
+  EXPECT_EQ((*c)->Train(TrainAll("m"), {}).status().code(), absl::StatusCode::kResourceExhausted);
+  // Cancelling one upload frees its slot: a training then runs to the end.
+  const int holder = refused == 0 ? 1 : 0;
+  uploads[holder].context.TryCancel();
+  int64_t version = 0;
+  ASSERT_TRUE(WaitFor(
+      [&] {
+        auto summary = (*c)->Train(TrainAll("m"), {});
+        if (summary.ok()) version = summary->model_version();
+        return summary.ok();
+      },
+      kTimeout));
+  EXPECT_EQ(version, 2);
+  for (Upload& u : uploads) u.context.TryCancel();
+  for (auto& t : readers) t.join();
+  EXPECT_EQ(uploads[holder].status.error_code(), grpc::StatusCode::CANCELLED);
+}
+
 TEST(FaultsTest, ClientDeadlinesAreHonouredAndAnExpiredTrainingPublishesNothing) {
   Disk disk;
   server::ServerOptions options = TestServerOptions(disk.repo);

@@ -67,7 +67,9 @@ void ExpectSameAsLocal(const std::vector<v1::TrackResponse>& remote, const std::
       EXPECT_NEAR(r.head().z_m(), l.head->z_m, kEps);
     }
     ASSERT_EQ(r.has_orientation(), l.orientation.has_value());
-    if (l.orientation) EXPECT_NEAR(r.orientation().yaw_deg(), l.orientation->yaw_deg, kEps);
+    if (l.orientation) {
+      EXPECT_NEAR(r.orientation().yaw_deg(), l.orientation->yaw_deg, kEps);
+    }
   }
 }
 
