@@ -3,6 +3,12 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <vector>
+
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#include <xmmintrin.h>
+#endif
 
 namespace headtrack {
 
@@ -113,15 +119,168 @@ double PatchSum(const Patch& p) {
 
 namespace {
 
+// Row sums in one fixed order, the one GCC gives the vectorized `#pragma omp simd` loop this code
+// used before (so results did not change): four lanes, lane k adding the terms 4g + k of every
+// whole group of four in turn; the last count % 4 terms go into lane 0 one after another; the row
+// sum is (((lane 0 + 0) + lane 1) + lane 2) + lane 3. The SSE path and the scalar one below
+// compute exactly that.
+//
+// The term of column c: |image[c] * inv_i - scaled[c]|, where scaled[c] = stored[c] * inv_j.
+
+#if defined(__SSE2__)
+inline __m128 Terms(const float* pi, const float* pj, __m128 vi, __m128 vj, __m128 abs_mask) {
+  return _mm_and_ps(_mm_sub_ps(_mm_mul_ps(_mm_loadu_ps(pi), vi), _mm_mul_ps(_mm_loadu_ps(pj), vj)), abs_mask);
+}
+
+// ((lane 0 + the `rem` last lanes of `tail`, in order) + 0 + lane 1) + lane 2) + lane 3.
+inline float FinishRow(__m128 acc, __m128 tail, int rem) {
+  alignas(16) float a[4], t[4];
+  _mm_store_ps(a, acc);
+  _mm_store_ps(t, tail);
+  float lane0 = a[0];
+  for (int k = 4 - rem; k < 4; ++k) lane0 += t[k];
+  return (((lane0 + 0.f) + a[1]) + a[2]) + a[3];
+}
+#endif
+
+// Sums the terms of columns [0, count) of one row (pj scaled by inv_j on the fly; pass inv_j = 1
+// and pre-scaled values for the same bits), and, when `stored_sum` is given, the plain pj values
+// in the same order.
+inline float RowTerms(const float* pi, const float* pj, int count, float inv_i, float inv_j, float* stored_sum) {
+#if defined(__SSE2__)
+  if (count >= 4) {
+    const __m128 vi = _mm_set1_ps(inv_i), vj = _mm_set1_ps(inv_j);
+    const __m128 abs_mask = _mm_castsi128_ps(_mm_set1_epi32(0x7fffffff));
+    const int groups = count / 4, rem = count - 4 * groups;
+    __m128 acc = _mm_setzero_ps(), acc_stored = _mm_setzero_ps();
+    for (int g = 0; g < groups; ++g) {
+      acc = _mm_add_ps(acc, Terms(pi + 4 * g, pj + 4 * g, vi, vj, abs_mask));
+      if (stored_sum) acc_stored = _mm_add_ps(acc_stored, _mm_loadu_ps(pj + 4 * g));
+    }
+    // The last four columns, of which the last `rem` are the remainder.
+    const float* ti = pi + count - 4;
+    const float* tj = pj + count - 4;
+    if (stored_sum) *stored_sum = FinishRow(acc_stored, _mm_loadu_ps(tj), rem);
+    return FinishRow(acc, rem ? Terms(ti, tj, vi, vj, abs_mask) : _mm_setzero_ps(), rem);
+  }
+#endif
+  float lane[4] = {0.f, 0.f, 0.f, 0.f}, lane_stored[4] = {0.f, 0.f, 0.f, 0.f};
+  const int whole = count / 4 * 4;
+  for (int c = 0; c < count; ++c) {
+    const int k = c < whole ? c % 4 : 0;
+    lane[k] += std::abs(pi[c] * inv_i - pj[c] * inv_j);
+    lane_stored[k] += pj[c];
+  }
+  if (stored_sum) *stored_sum = (((lane_stored[0] + 0.f) + lane_stored[1]) + lane_stored[2]) + lane_stored[3];
+  return (((lane[0] + 0.f) + lane[1]) + lane[2]) + lane[3];
+}
+
+#if defined(__SSE2__)
+// The terms of four columns: |pi * vi - pj| lane by lane.
+inline __m128 ScaledTerms(const float* pi, const float* pj, __m128 vi, __m128 abs_mask) {
+  return _mm_and_ps(_mm_sub_ps(_mm_mul_ps(_mm_loadu_ps(pi), vi), _mm_loadu_ps(pj)), abs_mask);
+}
+
+// Lane 0 of `lanes` plus the last Rem lanes of `tail` in order, then + 0 and lanes 1, 2, 3: the row
+// sum of RowTerms, here for four rows at once (lane k of the inputs belongs to row k after the
+// caller's transposes) or for one (lane 0).
+template <int Rem>
+inline __m128 FinishRows(__m128 l0, __m128 l1, __m128 l2, __m128 l3, __m128 t1, __m128 t2, __m128 t3) {
+  if (Rem >= 3) l0 = _mm_add_ps(l0, t1);
+  if (Rem >= 2) l0 = _mm_add_ps(l0, t2);
+  if (Rem >= 1) l0 = _mm_add_ps(l0, t3);
+  return _mm_add_ps(_mm_add_ps(_mm_add_ps(_mm_add_ps(l0, _mm_setzero_ps()), l1), l2), l3);
+}
+
+// The rows of a shifted patch that lies wholly inside the image, against the pre-scaled stored
+// values `pj`: RowTerms(pi, pj, width, inv_i, 1, nullptr) row after row, added to *total in order;
+// false once *total >= limit (checked every few rows). Rem = width % 4, width >= 4. Four rows go
+// through the lanes together and are transposed, so that their horizontal sums are vertical ones.
+template <int Rem>
+bool InsideRows(const float* pi, int cols, const float* pj, int width, int height, float inv_i, double limit,
+                float* total) {
+  const __m128 vi = _mm_set1_ps(inv_i);
+  const __m128 abs_mask = _mm_castsi128_ps(_mm_set1_epi32(0x7fffffff));
+  const int groups = width / 4;
+  float t = *total;
+  auto row_lanes = [&](const float* a, const float* b, __m128* acc, __m128* tail) {
+    __m128 s = _mm_setzero_ps();
+    for (int g = 0; g < groups; ++g) s = _mm_add_ps(s, ScaledTerms(a + 4 * g, b + 4 * g, vi, abs_mask));
+    *acc = s;
+    *tail = Rem > 0 ? ScaledTerms(a + width - 4, b + width - 4, vi, abs_mask) : _mm_setzero_ps();
+  };
+  int r = 0;
+  for (; r + 4 <= height; r += 4, pi += 4 * cols, pj += 4 * width) {
+    __m128 a0, a1, a2, a3, t0, t1, t2, t3;
+    row_lanes(pi, pj, &a0, &t0);
+    row_lanes(pi + cols, pj + width, &a1, &t1);
+    row_lanes(pi + 2 * cols, pj + 2 * width, &a2, &t2);
+    row_lanes(pi + 3 * cols, pj + 3 * width, &a3, &t3);
+    _MM_TRANSPOSE4_PS(a0, a1, a2, a3);
+    if (Rem > 0) _MM_TRANSPOSE4_PS(t0, t1, t2, t3);
+    alignas(16) float sums[4];
+    _mm_store_ps(sums, FinishRows<Rem>(a0, a1, a2, a3, t1, t2, t3));
+    t += sums[0];
+    t += sums[1];
+    t += sums[2];
+    t += sums[3];
+    if (t >= limit) return false;
+  }
+  for (; r < height; ++r, pi += cols, pj += width) {
+    __m128 acc, tail;
+    row_lanes(pi, pj, &acc, &tail);
+    const __m128 row = FinishRows<Rem>(acc, _mm_shuffle_ps(acc, acc, _MM_SHUFFLE(1, 1, 1, 1)),
+                                       _mm_movehl_ps(acc, acc), _mm_shuffle_ps(acc, acc, _MM_SHUFFLE(3, 3, 3, 3)),
+                                       _mm_shuffle_ps(tail, tail, _MM_SHUFFLE(1, 1, 1, 1)), _mm_movehl_ps(tail, tail),
+                                       _mm_shuffle_ps(tail, tail, _MM_SHUFFLE(3, 3, 3, 3)));
+    t += _mm_cvtss_f32(row);
+    if (t >= limit) return false;
+  }
+  *total = t;
+  return true;
+}
+#endif
+
+// A stored patch prepared for many shifts: its sum, inv_j, the values scaled by inv_j, and the
+// term that the pixels outside the image's part add when the shifted patch lies wholly inside.
+struct PreparedPatch {
+  const Patch* patch = nullptr;
+  double sum = 0;
+  float inv_j = 0;
+  float inside_tail = 0;
+  std::vector<float>* scaled = nullptr;
+};
+
+void Prepare(const Patch& stored, std::vector<float>* scratch, PreparedPatch* out) {
+  out->patch = &stored;
+  out->sum = PatchSum(stored);
+  out->scaled = nullptr;
+  const int n = stored.width * stored.height;
+  if (n <= 0 || out->sum <= 0) return;
+  out->inv_j = static_cast<float>(n / out->sum);
+  scratch->resize(n);
+  for (int i = 0; i < n; ++i) (*scratch)[i] = stored.depth_m[i] * out->inv_j;
+  float overlap = 0.f;
+  for (int r = 0; r < stored.height; ++r) {
+    float row_stored = 0.f;
+    const float* pj = stored.depth_m.data() + r * stored.width;
+    RowTerms(pj, pj, stored.width, 0.f, 0.f, &row_stored);
+    overlap += row_stored;
+  }
+  out->inside_tail = out->inv_j * std::max(0.f, static_cast<float>(out->sum) - overlap);
+  out->scaled = scratch;
+}
+
 // The correlation at (dx, dy), or kAbandoned as soon as the rows summed so far prove that it is at
 // least `bound`. Every row adds a non-negative term and float addition and division are monotonic,
 // so the final value is at least partial / n; partial >= bound * n (exact in double: a float
 // times an int below 2^29) therefore rules out any value below `bound`. With an infinite bound it
-// never abandons and is PatchCorrelationAt itself, so both give the same bits.
+// never abandons and is PatchCorrelationAt itself, so both give the same bits. `prepared` may be
+// null (then the stored values are scaled on the fly, which gives the same bits).
 constexpr float kAbandoned = std::numeric_limits<float>::infinity();
 
-float CorrelationBelow(const CorrelationFrame& frame, const Patch& stored, double stored_sum, int dx, int dy,
-                       float bound) {
+float CorrelationBelow(const CorrelationFrame& frame, const Patch& stored, double stored_sum,
+                       const PreparedPatch* prepared, int dx, int dy, float bound) {
   const DepthImage& image = frame.image();
   const int cols = static_cast<int>(image.cols()), rows = static_cast<int>(image.rows());
   const int n = stored.width * stored.height;
@@ -131,22 +290,42 @@ float CorrelationBelow(const CorrelationFrame& frame, const Patch& stored, doubl
   if (sum_i <= 0 || stored_sum <= 0) return kNoCorrelation;
   const float inv_i = static_cast<float>(n / sum_i), inv_j = static_cast<float>(n / stored_sum);
   const double limit = static_cast<double>(bound) * n;
+  const bool inside = x0 >= 0 && y0 >= 0 && x0 + stored.width <= cols && y0 + stored.height <= rows;
+  if (inside && prepared && prepared->scaled) {
+    const float* pi = image.data() + static_cast<Eigen::Index>(y0) * cols + x0;
+    const float* pj = prepared->scaled->data();
+    float total = 0.f;
+#if defined(__SSE2__)
+    if (stored.width >= 4) {
+      bool done = false;
+      switch (stored.width % 4) {
+        case 0: done = InsideRows<0>(pi, cols, pj, stored.width, stored.height, inv_i, limit, &total); break;
+        case 1: done = InsideRows<1>(pi, cols, pj, stored.width, stored.height, inv_i, limit, &total); break;
+        case 2: done = InsideRows<2>(pi, cols, pj, stored.width, stored.height, inv_i, limit, &total); break;
+        default: done = InsideRows<3>(pi, cols, pj, stored.width, stored.height, inv_i, limit, &total); break;
+      }
+      if (!done) return kAbandoned;
+      total += prepared->inside_tail;
+      return total / n;
+    }
+#endif
+    for (int r = 0; r < stored.height; ++r, pi += cols, pj += stored.width) {
+      total += RowTerms(pi, pj, stored.width, inv_i, 1.f, nullptr);
+      if (total >= limit) return kAbandoned;
+    }
+    total += prepared->inside_tail;
+    return total / n;
+  }
   // The part of the shifted patch that lies inside the image; outside it the image counts as 0, so
   // those stored pixels contribute inv_j * value each.
   const int c0 = std::max(0, -x0), c1 = std::min(stored.width, cols - x0);
   const int r0 = std::max(0, -y0), r1 = std::min(stored.height, rows - y0);
   float total = 0.f, overlap_stored = 0.f;
-  for (int r = r0; r < r1; ++r) {
+  for (int r = r0; r < r1 && c1 > c0; ++r) {
     const float* pi = image.data() + static_cast<Eigen::Index>(y0 + r) * cols + x0;
     const float* pj = stored.depth_m.data() + r * stored.width;
-    float row_total = 0.f, row_stored = 0.f;
-    // Order-free sums, so the compiler may vectorize them (-fopenmp-simd).
-#pragma omp simd reduction(+ : row_total, row_stored)
-    for (int c = c0; c < c1; ++c) {
-      row_total += std::abs(pi[c] * inv_i - pj[c] * inv_j);
-      row_stored += pj[c];
-    }
-    total += row_total;
+    float row_stored = 0.f;
+    total += RowTerms(pi + c0, pj + c0, c1 - c0, inv_i, inv_j, &row_stored);
     overlap_stored += row_stored;
     if (total >= limit) return kAbandoned;
   }
@@ -157,7 +336,7 @@ float CorrelationBelow(const CorrelationFrame& frame, const Patch& stored, doubl
 }  // namespace
 
 float PatchCorrelationAt(const CorrelationFrame& frame, const Patch& stored, double stored_sum, int dx, int dy) {
-  return CorrelationBelow(frame, stored, stored_sum, dx, dy, kAbandoned);
+  return CorrelationBelow(frame, stored, stored_sum, nullptr, dx, dy, kAbandoned);
 }
 
 float PatchCorrelationAtScalar(const DepthImage& image, const Patch& stored, int dx, int dy) {
@@ -207,16 +386,22 @@ Alignment AlignPatchCoarseToFine(const DepthImage& image, const Patch& stored, i
 // end. Abandoned values are never cached; the sub-pixel parabola gets exact ones.
 
 Alignment AlignPatch(const CorrelationFrame& frame, const Patch& stored, int radius) {
-  const double stored_sum = PatchSum(stored);
+  thread_local std::vector<float> scratch;
+  PreparedPatch prepared;
+  Prepare(stored, &scratch, &prepared);
+  const double stored_sum = prepared.sum;
+  auto exact_at = [&](int dx, int dy) {
+    return CorrelationBelow(frame, stored, stored_sum, &prepared, dx, dy, kAbandoned);
+  };
   const int side = 2 * radius + 1;
   float grid[33 * 33];
   Alignment best;
-  best.correlation = PatchCorrelationAt(frame, stored, stored_sum, 0, 0);
+  best.correlation = exact_at(0, 0);
   for (int dy = -radius; dy <= radius; ++dy) {
     for (int dx = -radius; dx <= radius; ++dx) {
       const float bound = best.correlation - 1e-6f;
       const float c = (dx == 0 && dy == 0) ? best.correlation
-                                           : CorrelationBelow(frame, stored, stored_sum, dx, dy, bound);
+                                           : CorrelationBelow(frame, stored, stored_sum, &prepared, dx, dy, bound);
       grid[(dy + radius) * side + dx + radius] = c;
       if (c < bound) {
         best.dx = dx;
@@ -227,7 +412,7 @@ Alignment AlignPatch(const CorrelationFrame& frame, const Patch& stored, int rad
   }
   auto exact = [&](int dx, int dy) {
     float& g = grid[(dy + radius) * side + dx + radius];
-    if (g == kAbandoned) g = PatchCorrelationAt(frame, stored, stored_sum, dx, dy);
+    if (g == kAbandoned) g = exact_at(dx, dy);
     return g;
   };
   if (best.dx > -radius && best.dx < radius) {
@@ -241,13 +426,19 @@ Alignment AlignPatch(const CorrelationFrame& frame, const Patch& stored, int rad
 
 Alignment AlignPatchCoarseToFine(const CorrelationFrame& frame, const Patch& stored, int radius) {
   if (radius < 2) return AlignPatch(frame, stored, radius);
-  const double stored_sum = PatchSum(stored);
+  thread_local std::vector<float> scratch;
+  PreparedPatch prepared;
+  Prepare(stored, &scratch, &prepared);
+  const double stored_sum = prepared.sum;
+  auto exact_at = [&](int dx, int dy) {
+    return CorrelationBelow(frame, stored, stored_sum, &prepared, dx, dy, kAbandoned);
+  };
   const int side = 2 * radius + 1;
   float grid[33 * 33];
   std::fill(grid, grid + side * side, -1.f);  // -1: not evaluated to the end yet
   auto at = [&](int dx, int dy) {
     float& g = grid[(dy + radius) * side + dx + radius];
-    if (g < 0.f) g = PatchCorrelationAt(frame, stored, stored_sum, dx, dy);
+    if (g < 0.f) g = exact_at(dx, dy);
     return g;
   };
   Alignment best;
@@ -258,7 +449,7 @@ Alignment AlignPatchCoarseToFine(const CorrelationFrame& frame, const Patch& sto
     float& g = grid[(dy + radius) * side + dx + radius];
     float c = g;
     if (c < 0.f) {
-      c = CorrelationBelow(frame, stored, stored_sum, dx, dy, bound);
+      c = CorrelationBelow(frame, stored, stored_sum, &prepared, dx, dy, bound);
       if (c == kAbandoned) return;
       g = c;
     }

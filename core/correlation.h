@@ -57,7 +57,9 @@ class CorrelationFrame {
 // frame count as background.
 float PatchCorrelationAt(const DepthImage& image, const Patch& stored, int dx, int dy);
 // The same on a prepared frame; `stored_sum` is the sum of stored.depth_m. Its row sums are
-// vectorized, so they may differ from the scalar loop in the last bits.
+// vectorized in one fixed order (four lanes, spelled out in correlation.cc), so they may differ from
+// the scalar loop in the last bits but are the same on every compiler, and the searches below give
+// exactly the values this returns.
 float PatchCorrelationAt(const CorrelationFrame& frame, const Patch& stored, double stored_sum, int dx, int dy);
 // The plain scalar loop the vectorized one must agree with (up to float summation order); tests
 // compare the two.
@@ -76,6 +78,8 @@ Alignment AlignPatch(const CorrelationFrame& frame, const Patch& stored, int rad
 
 // A faster search for the same: shifts on a grid of step 2 first, then the 8 neighbours of the
 // best one. About 2.5x fewer evaluations at radius 4; it can miss a minimum narrower than 2 px.
+// Both searches stop evaluating a shift once it can no longer beat the best one; what they return
+// is what evaluating every shift to the end would give, bit for bit.
 Alignment AlignPatchCoarseToFine(const DepthImage& image, const Patch& stored, int radius);
 Alignment AlignPatchCoarseToFine(const CorrelationFrame& frame, const Patch& stored, int radius);
 

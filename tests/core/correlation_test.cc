@@ -365,3 +365,112 @@ TEST(Correlation, AbandoningSearchesChooseTheSameShiftsAndValuesAsTheExhaustiveO
 
 }  // namespace
 }  // namespace headtrack
+
+namespace headtrack {
+namespace {
+
+// PatchCorrelationAt as it was, a `#pragma omp simd` reduction per row. Its summation order is the
+// compiler's; with GCC on x86-64 (SSE) it is the order the kernel now spells out, so there the two
+// must agree bit for bit.
+float PatchCorrelationAtBefore(const CorrelationFrame& frame, const Patch& stored, double stored_sum, int dx, int dy) {
+  const DepthImage& image = frame.image();
+  const int cols = static_cast<int>(image.cols()), rows = static_cast<int>(image.rows());
+  const int n = stored.width * stored.height;
+  if (n <= 0) return kNoCorrelation;
+  const int x0 = stored.x0 + dx, y0 = stored.y0 + dy;
+  const double sum_i = frame.SumIn(x0, y0, x0 + stored.width, y0 + stored.height);
+  if (sum_i <= 0 || stored_sum <= 0) return kNoCorrelation;
+  const float inv_i = static_cast<float>(n / sum_i), inv_j = static_cast<float>(n / stored_sum);
+  const int c0 = std::max(0, -x0), c1 = std::min(stored.width, cols - x0);
+  const int r0 = std::max(0, -y0), r1 = std::min(stored.height, rows - y0);
+  float total = 0.f, overlap_stored = 0.f;
+  for (int r = r0; r < r1; ++r) {
+    const float* pi = image.data() + static_cast<Eigen::Index>(y0 + r) * cols + x0;
+    const float* pj = stored.depth_m.data() + r * stored.width;
+    float row_total = 0.f, row_stored = 0.f;
+#pragma omp simd reduction(+ : row_total, row_stored)
+    for (int c = c0; c < c1; ++c) {
+      row_total += std::abs(pi[c] * inv_i - pj[c] * inv_j);
+      row_stored += pj[c];
+    }
+    total += row_total;
+    overlap_stored += row_stored;
+  }
+  total += inv_j * std::max(0.f, static_cast<float>(stored_sum) - overlap_stored);
+  return total / n;
+}
+
+// The documented order in plain scalar code: lane c % 4 for the whole groups of four, lane 0 for the
+// rest, the row sum (((lane 0 + 0) + lane 1) + lane 2) + lane 3.
+float PatchCorrelationAtInLaneOrder(const DepthImage& image, const Patch& stored, int dx, int dy) {
+  const int cols = static_cast<int>(image.cols()), rows = static_cast<int>(image.rows());
+  const int n = stored.width * stored.height;
+  if (n <= 0) return kNoCorrelation;
+  const int x0 = stored.x0 + dx, y0 = stored.y0 + dy;
+  double sum_i = 0, stored_sum = 0;
+  {
+    const CorrelationFrame frame(image);
+    sum_i = frame.SumIn(x0, y0, x0 + stored.width, y0 + stored.height);
+  }
+  for (const float v : stored.depth_m) stored_sum += v;
+  if (sum_i <= 0 || stored_sum <= 0) return kNoCorrelation;
+  const float inv_i = static_cast<float>(n / sum_i), inv_j = static_cast<float>(n / stored_sum);
+  const int c0 = std::max(0, -x0), c1 = std::min(stored.width, cols - x0);
+  const int r0 = std::max(0, -y0), r1 = std::min(stored.height, rows - y0);
+  float total = 0.f, overlap_stored = 0.f;
+  for (int r = r0; r < r1; ++r) {
+    float lane[4] = {0, 0, 0, 0}, lane_stored[4] = {0, 0, 0, 0};
+    const int count = c1 - c0, whole = count / 4 * 4;
+    for (int k = 0; k < count; ++k) {
+      const int c = c0 + k, l = k < whole ? k % 4 : 0;
+      const float pi = image(y0 + r, x0 + c), pj = stored.depth_m[r * stored.width + c];
+      const float scaled = pj * inv_j;
+      lane[l] += std::abs(pi * inv_i - scaled);
+      lane_stored[l] += pj;
+    }
+    total += (((lane[0] + 0.f) + lane[1]) + lane[2]) + lane[3];
+    overlap_stored += (((lane_stored[0] + 0.f) + lane_stored[1]) + lane_stored[2]) + lane_stored[3];
+  }
+  total += inv_j * std::max(0.f, static_cast<float>(stored_sum) - overlap_stored);
+  return total / n;
+}
+
+bool SameBits(float a, float b) { return std::memcmp(&a, &b, sizeof(float)) == 0; }
+
+TEST(Correlation, KernelSumsInTheDocumentedLaneOrderBitForBitOnRandomPatchesAndShifts) {
+  std::mt19937 rng(5);
+  int inside = 0, clipped = 0;
+  for (int trial = 0; trial < 3000; ++trial) {
+    const AlignmentCase k = RandomAlignmentCase(&rng, trial);
+    Patch p = k.patch;
+    // Widths 1 to 20, so every remainder and the narrow scalar path occur.
+    p.width = 1 + trial % 20;
+    p.depth_m.resize(p.width * p.height);
+    std::uniform_real_distribution<float> depth(0.5f, 2.0f);
+    for (float& v : p.depth_m) v = std::uniform_int_distribution<int>(0, 4)(rng) == 0 ? 0.f : depth(rng);
+    p.x0 = std::min(p.x0, 48 - p.width);
+    const CorrelationFrame frame(k.image);
+    double stored_sum = 0;
+    for (const float v : p.depth_m) stored_sum += v;
+    const int dx = std::uniform_int_distribution<int>(-6, 6)(rng), dy = std::uniform_int_distribution<int>(-6, 6)(rng);
+    const float want = PatchCorrelationAtInLaneOrder(k.image, p, dx, dy);
+    // The single evaluation and the searches' prepared path (through a radius-0 search at the shift).
+    EXPECT_TRUE(SameBits(PatchCorrelationAt(frame, p, stored_sum, dx, dy), want)) << "trial " << trial;
+    Patch moved = p;
+    moved.x0 += dx;
+    moved.y0 += dy;
+    const Alignment a = AlignPatch(frame, moved, 0);
+    EXPECT_TRUE(SameBits(a.correlation, want)) << "trial " << trial << ": " << a.correlation << " vs " << want;
+    const bool in = moved.x0 >= 0 && moved.y0 >= 0 && moved.x0 + p.width <= 48 && moved.y0 + p.height <= 40;
+    (in ? inside : clipped) += 1;
+#if defined(__GNUC__) && !defined(__clang__) && defined(__SSE2__)
+    EXPECT_TRUE(SameBits(PatchCorrelationAtBefore(frame, p, stored_sum, dx, dy), want)) << "trial " << trial;
+#endif
+    if (HasFailure()) break;
+  }
+  EXPECT_GT(inside, 1000);
+  EXPECT_GT(clipped, 100);
+}
+
+}  // namespace
+}  // namespace headtrack
