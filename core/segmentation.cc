@@ -162,110 +162,117 @@ void Segmenter::FindComponents(DepthImage* image, const BackgroundModel* backgro
     if (!keep) d[i] = 0.f;
   }
 
-  // Connected components with depth continuity (4-neighbourhood), with running statistics.
+  // Connected components with depth continuity (4-neighbourhood), with running statistics. A
+  // depth-first fill from each unlabelled pixel in scan order; it records the pixels it takes, in
+  // order, so that later steps visit each component's pixels without scanning the image (and its
+  // sums are added in the same order every time).
   label_.assign(n, -1);
-  stack_.resize(n);
+  stack_.resize(2 * static_cast<size_t>(n));
+  pixels_.resize(n);
+  pixel_rows_.resize(n);
+  component_begin_.clear();
   features_.clear();
+  sums_.clear();
   const float step = static_cast<float>(options_.connect_step_m);
   const float vstep = static_cast<float>(options_.connect_step_vertical_m);
   const int min_size = std::max(1, static_cast<int>(options_.min_component_fraction * n));
-  struct Sums {
-    double x = 0, y = 0, d = 0, d2 = 0;
-  };
-  std::vector<Sums> sums;
+  int32_t* const label = label_.data();
+  int32_t* const stack = stack_.data();
+  int taken = 0;
   int num = 0;
-  for (int start = 0; start < n; ++start) {
-    if (d[start] == 0.f || label_[start] >= 0) continue;
-    int top = 0;
-    stack_[top++] = start;
-    label_[start] = num;
-    ComponentFeatures f;
-    f.x0 = cols;
-    f.y0 = rows;
-    Sums s;
-    while (top > 0) {
-      const int p = stack_[--top];
-      const int r = p / cols, c = p - r * cols;
-      const float dp = d[p];
-      ++f.area;
-      s.x += c;
-      s.y += r;
-      s.d += dp;
-      s.d2 += static_cast<double>(dp) * dp;
-      f.x0 = std::min(f.x0, c);
-      f.x1 = std::max(f.x1, c + 1);
-      f.y0 = std::min(f.y0, r);
-      f.y1 = std::max(f.y1, r + 1);
-      auto visit = [&](int q, float limit) {
-        if (label_[q] < 0 && d[q] != 0.f && std::abs(d[q] - dp) < limit) {
-          label_[q] = num;
-          stack_[top++] = q;
-        }
-      };
-      if (c > 0) visit(p - 1, step);
-      if (c + 1 < cols) visit(p + 1, step);
-      if (r > 0) visit(p - cols, vstep);
-      if (r + 1 < rows) visit(p + cols, vstep);
+  for (int start_r = 0, start = 0; start_r < rows; ++start_r) {
+    for (int start_c = 0; start_c < cols; ++start_c, ++start) {
+      if (d[start] == 0.f || label[start] >= 0) continue;
+      int top = 0;  // entries of two: pixel, row
+      stack[top++] = start;
+      stack[top++] = start_r;
+      label[start] = num;
+      component_begin_.push_back(taken);
+      ComponentFeatures f;
+      f.x0 = cols;
+      f.y0 = rows;
+      ComponentSums s;
+      while (top > 0) {
+        const int r = stack[--top];
+        const int p = stack[--top];
+        const int c = p - r * cols;
+        pixels_[taken] = p;
+        pixel_rows_[taken] = r;
+        ++taken;
+        const float dp = d[p];
+        ++f.area;
+        s.x += c;
+        s.y += r;
+        s.d += dp;
+        s.d2 += static_cast<double>(dp) * dp;
+        f.x0 = std::min(f.x0, c);
+        f.x1 = std::max(f.x1, c + 1);
+        f.y0 = std::min(f.y0, r);
+        f.y1 = std::max(f.y1, r + 1);
+        auto visit = [&](int q, int qr, float limit) {
+          if (label[q] < 0 && d[q] != 0.f && std::abs(d[q] - dp) < limit) {
+            label[q] = num;
+            stack[top++] = q;
+            stack[top++] = qr;
+          }
+        };
+        if (c > 0) visit(p - 1, r, step);
+        if (c + 1 < cols) visit(p + 1, r, step);
+        if (r > 0) visit(p - cols, r - 1, vstep);
+        if (r + 1 < rows) visit(p + cols, r + 1, vstep);
+      }
+      features_.push_back(f);
+      sums_.push_back(s);
+      ++num;
     }
-    features_.push_back(f);
-    sums.push_back(s);
-    ++num;
   }
-  // Drop tiny components now, so components() lists only candidates.
-  std::vector<int32_t> remap(num, -1);
+  component_begin_.push_back(taken);
+  // Drop tiny components now, so components() lists only candidates; relabel the rest in order,
+  // and measure the width of each one's top 0.12 m (a head on shoulders is narrow there) and of
+  // the band 0.25 to 0.35 m below its top (shoulders).
+  const float inv_w = 1.f / cols, inv_h = 1.f / rows;
   int kept = 0;
   for (int k = 0; k < num; ++k) {
-    if (features_[k].area >= min_size) {
-      remap[k] = kept;
-      features_[kept] = features_[k];
-      sums[kept] = sums[k];
-      ++kept;
+    const int32_t* const px = pixels_.data() + component_begin_[k];
+    const int32_t* const px_rows = pixel_rows_.data() + component_begin_[k];
+    const int count = component_begin_[k + 1] - component_begin_[k];
+    if (features_[k].area < min_size) {
+      for (int i = 0; i < count; ++i) {
+        label[px[i]] = -1;
+        d[px[i]] = 0.f;
+      }
+      continue;
     }
-  }
-  features_.resize(kept);
-  sums.resize(kept);
-  for (int i = 0; i < n; ++i) {
-    if (label_[i] < 0) continue;
-    label_[i] = remap[label_[i]];
-    if (label_[i] < 0) d[i] = 0.f;
-  }
-  // Width of each component's top 0.12 m (a head on shoulders is narrow there) and of the band
-  // 0.25 to 0.35 m below its top (shoulders).
-  std::vector<int> top_lo(kept, cols), top_hi(kept, -1), sh_lo(kept, cols), sh_hi(kept, -1);
-  std::vector<int> top_rows(kept), sh_begin(kept), sh_end(kept);
-  std::vector<float> depth(kept);
-  for (int k = 0; k < kept; ++k) {
-    depth[k] = static_cast<float>(sums[k].d / features_[k].area);
-    const double px_per_m = fy_px_ / std::max(0.1f, depth[k]);
-    top_rows[k] = features_[k].y0 + std::max(1, static_cast<int>(std::lround(0.12 * px_per_m)));
-    sh_begin[k] = features_[k].y0 + static_cast<int>(std::lround(0.25 * px_per_m));
-    sh_end[k] = features_[k].y0 + std::max(1, static_cast<int>(std::lround(0.35 * px_per_m)));
-  }
-  for (int i = 0; i < n; ++i) {
-    const int k = label_[i];
-    if (k < 0) continue;
-    const int r = i / cols, c = i - r * cols;
-    if (r < top_rows[k]) {
-      top_lo[k] = std::min(top_lo[k], c);
-      top_hi[k] = std::max(top_hi[k], c);
+    const int j = kept++;
+    if (j != k) {
+      for (int i = 0; i < count; ++i) label[px[i]] = j;
     }
-    if (r >= sh_begin[k] && r < sh_end[k]) {
-      sh_lo[k] = std::min(sh_lo[k], c);
-      sh_hi[k] = std::max(sh_hi[k], c);
+    ComponentFeatures f = features_[k];
+    const ComponentSums s = sums_[k];
+    const float z = static_cast<float>(s.d / f.area);
+    const double px_per_m = fy_px_ / std::max(0.1f, z);
+    const int top_rows = f.y0 + std::max(1, static_cast<int>(std::lround(0.12 * px_per_m)));
+    const int sh_begin = f.y0 + static_cast<int>(std::lround(0.25 * px_per_m));
+    const int sh_end = f.y0 + std::max(1, static_cast<int>(std::lround(0.35 * px_per_m)));
+    int top_lo = cols, top_hi = -1, sh_lo = cols, sh_hi = -1;
+    for (int i = 0; i < count; ++i) {
+      const int r = px_rows[i], c = px[i] - r * cols;
+      if (r < top_rows) {
+        top_lo = std::min(top_lo, c);
+        top_hi = std::max(top_hi, c);
+      }
+      if (r >= sh_begin && r < sh_end) {
+        sh_lo = std::min(sh_lo, c);
+        sh_hi = std::max(sh_hi, c);
+      }
     }
-  }
-  const float inv_w = 1.f / cols, inv_h = 1.f / rows;
-  for (int k = 0; k < kept; ++k) {
-    ComponentFeatures& f = features_[k];
-    const Sums& s = sums[k];
-    const float z = depth[k];
     const float m_per_px_x = static_cast<float>(z / fx_px_), m_per_px_y = static_cast<float>(z / fy_px_);
     const float bw = static_cast<float>(f.x1 - f.x0), bh = static_cast<float>(f.y1 - f.y0);
     f.v[0] = f.area * m_per_px_x * m_per_px_y;
     f.v[1] = bw * m_per_px_x;
     f.v[2] = bh * m_per_px_y;
-    f.v[3] = top_hi[k] >= top_lo[k] ? (top_hi[k] - top_lo[k] + 1) * m_per_px_x : 0.f;
-    f.v[4] = sh_hi[k] >= sh_lo[k] ? (sh_hi[k] - sh_lo[k] + 1) * m_per_px_x : 0.f;
+    f.v[3] = top_hi >= top_lo ? (top_hi - top_lo + 1) * m_per_px_x : 0.f;
+    f.v[4] = sh_hi >= sh_lo ? (sh_hi - sh_lo + 1) * m_per_px_x : 0.f;
     f.v[5] = z;
     f.v[6] = static_cast<float>(std::sqrt(std::max(0.0, s.d2 / f.area - static_cast<double>(z) * z)));
     f.v[7] = f.area / (bw * bh);
@@ -277,7 +284,9 @@ void Segmenter::FindComponents(DepthImage* image, const BackgroundModel* backgro
     f.v[13] = f.y0 == 0;
     f.v[14] = f.x0 == 0;
     f.v[15] = f.x1 == cols;
+    features_[j] = f;
   }
+  features_.resize(kept);
 }
 
 SegmentationResult Segmenter::Keep(DepthImage* image, const std::vector<uint8_t>& keep) const {

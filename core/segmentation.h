@@ -97,6 +97,10 @@ struct SegmentationResult {
 };
 
 class Segmenter {
+  struct ComponentSums {
+    double x = 0, y = 0, d = 0, d2 = 0;
+  };
+
  public:
   // `fx_px`, `fy_px`: the working camera's focal lengths, for metric component sizes.
   Segmenter(SegmentationOptions options, double fx_px, double fy_px)
@@ -128,6 +132,10 @@ class Segmenter {
   void ReleaseBuffers() {
     std::vector<int32_t>().swap(label_);
     std::vector<int32_t>().swap(stack_);
+    std::vector<int32_t>().swap(pixels_);
+    std::vector<int32_t>().swap(pixel_rows_);
+    std::vector<int>().swap(component_begin_);
+    std::vector<ComponentSums>().swap(sums_);
     std::vector<ComponentFeatures>().swap(features_);
     std::vector<uint8_t>().swap(keep_);
     std::vector<int>().swap(inside_);
@@ -137,6 +145,11 @@ class Segmenter {
   SegmentationOptions options_;
   double fx_px_, fy_px_;
   std::vector<int32_t> label_, stack_;
+  // FindComponents' scratch: the pixels (and their rows) of every component in fill order, where
+  // each component's begin there, and its running sums.
+  std::vector<int32_t> pixels_, pixel_rows_;
+  std::vector<int> component_begin_;
+  std::vector<ComponentSums> sums_;
   std::vector<ComponentFeatures> features_;
   std::vector<uint8_t> keep_;
   std::vector<int> inside_;
