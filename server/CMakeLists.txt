@@ -18,6 +18,7 @@ add_library(headtrack_server STATIC
   metrics.cc
   model_repository.cc
   server.cc
+  stall_watchdog.cc
   status_util.cc
   track_reactor.cc
   track_session.cc

@@ -20,6 +20,11 @@ void DrainRegistry::DrainAll() {
   for (Drainable* call : calls_) call->BeginDrain();
 }
 
+void DrainRegistry::EndStalled(absl::Time now, absl::Duration limit) {
+  absl::MutexLock lock(&mu_);
+  for (Drainable* call : calls_) call->EndIfStalled(now, limit);
+}
+
 bool DrainRegistry::draining() const {
   absl::MutexLock lock(&mu_);
   return draining_;

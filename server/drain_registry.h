@@ -1,7 +1,8 @@
 // The set of open long-lived calls (Track and Train streams) that a graceful shutdown must end:
 // on drain each is asked to answer what it has and finish with UNAVAILABLE, and new ones are refused.
-// Thread safety: thread-safe. DrainAll() calls BeginDrain() with the registry locked, so a call
-// cannot unregister (and be deleted) while it is being drained; BeginDrain() must not call back
+// The same set is swept for calls whose client stopped reading (EndStalled()).
+// Thread safety: thread-safe. DrainAll() and EndStalled() call into the calls with the registry
+// locked, so a call cannot unregister (and be deleted) meanwhile; what they call must not call back
 // into the registry.
 // Errors: none.
 #ifndef HEADTRACK_SERVER_DRAIN_REGISTRY_H_
@@ -10,6 +11,7 @@
 #include <set>
 
 #include "absl/synchronization/mutex.h"
+#include "absl/time/time.h"
 
 namespace headtrack::server {
 
@@ -18,6 +20,9 @@ class Drainable {
   virtual ~Drainable() = default;
   // Stop reading, answer what has been read, then finish with UNAVAILABLE. Must not block.
   virtual void BeginDrain() = 0;
+  // Cancel the call if a response has waited more than `limit` for the client to take it (the
+  // client stopped reading, so flow control holds the write). Must not block. Default: never.
+  virtual void EndIfStalled(absl::Time /*now*/, absl::Duration /*limit*/) {}
 };
 
 class DrainRegistry {
@@ -26,6 +31,8 @@ class DrainRegistry {
   bool Add(Drainable* call);
   void Remove(Drainable* call);
   void DrainAll();
+  // EndIfStalled(now, limit) on every call.
+  void EndStalled(absl::Time now, absl::Duration limit);
   bool draining() const;
   int size() const;
 

@@ -48,8 +48,8 @@ grpc::ServerUnaryReactor* HeadTrackerService::Done(grpc::CallbackServerContext* 
   return reactor;
 }
 
-grpc::ServerBidiReactor<v1::TrackRequest, v1::TrackResponse>* HeadTrackerService::Track(grpc::CallbackServerContext*) {
-  return new TrackReactor(deps_.repository, deps_.metrics, deps_.drain, deps_.streams);
+grpc::ServerBidiReactor<v1::TrackRequest, v1::TrackResponse>* HeadTrackerService::Track(grpc::CallbackServerContext* context) {
+  return new TrackReactor(deps_.repository, deps_.metrics, deps_.drain, deps_.streams, context);
 }
 
 grpc::ServerUnaryReactor* HeadTrackerService::TrackFrame(grpc::CallbackServerContext* context,

@@ -35,6 +35,8 @@ flags:
   --max-streams N               open Track streams allowed; more get RESOURCE_EXHAUSTED (default 0: no limit)
   --max-train-streams N         open Train streams allowed, each buffering up to 1 GiB of upload
                                 (default 8; 0: no limit)
+  --write-stall-timeout-s S     cancel a Track stream whose client has not read a response for S
+                                seconds, freeing its slot (default 60; 0: never)
   --stream-window-bytes N       inbound flow-control window per stream (default 262144; 0: grow freely)
   --embedded-preset P           simulator preset of the built-in default model: paper (default,
                                 subjects s01-s06, a few seconds) or quick (under a second)
@@ -63,7 +65,7 @@ int main(int argc, char** argv) {
       "max-message-bytes", "drain-timeout-s", "max-connection-age-ms", "max-versions", "training-threads",
       "embedded-preset",   "max-streams",     "max-train-streams", "tls-cert",              "tls-key",      "tls-client-ca",
       "admin-token-file",  "track-token-file", "health-address",
-      "stream-window-bytes"};
+      "stream-window-bytes", "write-stall-timeout-s"};
   std::map<std::string, std::string> flags;
   for (int i = 1; i < argc; ++i) {
     std::string arg = argv[i];
@@ -112,6 +114,10 @@ int main(int argc, char** argv) {
   }
   if (flags.count("drain-timeout-s") > 0 && !absl::SimpleAtod(flags["drain-timeout-s"], &options.drain_timeout_s)) {
     return UsageError("--drain-timeout-s needs a number");
+  }
+  if (flags.count("write-stall-timeout-s") > 0 &&
+      !absl::SimpleAtod(flags["write-stall-timeout-s"], &options.write_stall_timeout_s)) {
+    return UsageError("--write-stall-timeout-s needs a number");
   }
   for (const auto& [name, field] :
        std::vector<std::pair<std::string, int*>>{{"poll-interval-ms", &options.poll_interval_ms},

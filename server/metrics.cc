@@ -117,6 +117,11 @@ absl::StatusOr<std::unique_ptr<Metrics>> Metrics::Create(const std::string& addr
                               .Help("Track streams currently open.")
                               .Register(r)
                               .Add({});
+    m->stalled_streams_ = &prometheus::BuildCounter()
+                               .Name("headtrack_stalled_streams_total")
+                               .Help("Track streams cancelled because their client stopped reading responses.")
+                               .Register(r)
+                               .Add({});
     m->version_info_ = &prometheus::BuildGauge()
                             .Name("headtrack_model_version_info")
                             .Help("1 for every model version that is serving.")
@@ -164,6 +169,8 @@ void Metrics::ObserveTrainingRun(const std::string& outcome, double seconds) {
 
 void Metrics::StreamStarted() { active_streams_->Increment(); }
 void Metrics::StreamEnded() { active_streams_->Decrement(); }
+
+void Metrics::CountStalledStream() { stalled_streams_->Increment(); }
 
 void Metrics::SetServedVersions(const std::vector<std::pair<std::string, int64_t>>& versions) {
   absl::MutexLock lock(&versions_mu_);

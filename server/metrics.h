@@ -55,6 +55,8 @@ class Metrics {
   void ObserveTrainingRun(const std::string& outcome, double seconds);
   void StreamStarted();
   void StreamEnded();
+  // A Track stream cancelled because its client stopped reading (--write-stall-timeout-s).
+  void CountStalledStream();
   // Replaces the info-style gauge's series with one per (model, version) that is serving.
   void SetServedVersions(const std::vector<std::pair<std::string, int64_t>>& versions);
 
@@ -76,6 +78,7 @@ class Metrics {
   prometheus::Family<prometheus::Counter>* training_runs_ = nullptr;
   prometheus::Histogram* training_duration_ = nullptr;
   prometheus::Gauge* active_streams_ = nullptr;
+  prometheus::Counter* stalled_streams_ = nullptr;
   prometheus::Family<prometheus::Gauge>* version_info_ = nullptr;
 
   absl::Mutex versions_mu_;

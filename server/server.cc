@@ -21,6 +21,8 @@
 #include "server/headtracker_service.h"
 #include "server/metrics.h"
 #include "server/model_repository.h"
+#include "server/stall_watchdog.h"
+#include "server/stream_limiter.h"
 #include "server/training_runner.h"
 
 namespace headtrack::server {
@@ -73,6 +75,9 @@ absl::Status ServerOptions::Validate() const {
   if (max_upload_bytes < 1) return absl::InvalidArgumentError("max_upload_bytes must be positive");
   if (max_streams < 0) return absl::InvalidArgumentError("--max-streams must be >= 0");
   if (max_train_streams < 0) return absl::InvalidArgumentError("--max-train-streams must be >= 0");
+  if (!(write_stall_timeout_s >= 0) || write_stall_timeout_s > 1e6) {
+    return absl::InvalidArgumentError("--write-stall-timeout-s must be between 0 and 1e6");
+  }
   if (stream_window_bytes != 0 && stream_window_bytes < 65535) {
     return absl::InvalidArgumentError("--stream-window-bytes must be 0 or at least 65535");
   }
@@ -115,6 +120,7 @@ absl::StatusOr<std::unique_ptr<HeadtrackServer>> HeadtrackServer::Start(ServerOp
   s->drain_ = std::make_unique<DrainRegistry>();
   s->streams_ = std::make_unique<StreamLimiter>(options.max_streams);
   s->train_streams_ = std::make_unique<StreamLimiter>(options.max_train_streams);
+  s->watchdog_ = std::make_unique<StallWatchdog>(s->drain_.get(), absl::Seconds(options.write_stall_timeout_s));
   // Polling starts once the server is built (below); the loader also runs LoadModel/UnloadModel.
   s->loader_ = std::make_unique<BackgroundLoader>(s->repository_.get(),
                                                   options.model_repository.empty() || options.poll_interval_ms <= 0
@@ -217,6 +223,7 @@ absl::StatusOr<std::unique_ptr<HeadtrackServer>> HeadtrackServer::Start(ServerOp
 HeadtrackServer::~HeadtrackServer() {
   Shutdown();
   // The exposer (inside metrics_) goes first, then the rest in reverse order of creation.
+  watchdog_.reset();
   health_server_.reset();
   health_only_.reset();
   server_.reset();

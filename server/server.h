@@ -31,6 +31,7 @@ class DrainRegistry;
 class HeadTrackerService;
 class Metrics;
 class ModelRepository;
+class StallWatchdog;
 class StreamLimiter;
 class TokenAuthorizer;
 class TrainingRunner;
@@ -69,6 +70,10 @@ struct ServerOptions {
   // RESOURCE_EXHAUSTED. 0 means no limit. The default covers the running job, the full training
   // queue and a few uploads in progress.
   int max_train_streams = 8;
+  // A Track stream whose response has waited this long for the client to read it (the client
+  // stopped reading; flow control holds the write) is cancelled, which frees its --max-streams
+  // slot and its buffers. 0 disables.
+  double write_stall_timeout_s = 60;
   // Inbound HTTP/2 flow-control window of each stream: the most a client can have in flight to
   // the server on one stream, and so the frames a stream that stops reading can park in it.
   // 0 lets gRPC grow windows without bound. The default holds 16 frames of 64x64 float32 metres.
@@ -129,6 +134,7 @@ class HeadtrackServer {
   std::unique_ptr<DrainRegistry> drain_;
   std::unique_ptr<StreamLimiter> streams_;
   std::unique_ptr<StreamLimiter> train_streams_;
+  std::unique_ptr<StallWatchdog> watchdog_;
   std::unique_ptr<BackgroundLoader> loader_;
   std::unique_ptr<HeadTrackerService> service_;
   std::unique_ptr<BenchService> bench_;

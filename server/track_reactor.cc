@@ -8,8 +8,8 @@
 namespace headtrack::server {
 
 TrackReactor::TrackReactor(const ModelRepository* repository, Metrics* metrics, DrainRegistry* drain,
-                           StreamLimiter* streams)
-    : metrics_(metrics), drain_(drain), streams_(streams), session_(repository, metrics) {
+                           StreamLimiter* streams, grpc::CallbackServerContext* context)
+    : metrics_(metrics), drain_(drain), streams_(streams), context_(context), session_(repository, metrics) {
   if (metrics_ != nullptr) metrics_->StreamStarted();
   if (streams_ != nullptr) {
     holds_slot_ = streams_->TryAcquire();
@@ -92,6 +92,7 @@ void TrackReactor::OnReadDone(bool ok) {
       if (!writing_) {
         write_buf_ = std::move(response);
         writing_ = true;
+        write_started_ = absl::Now();
         start_write = true;
       } else {
         queue_.push_back(std::move(response));
@@ -125,6 +126,7 @@ void TrackReactor::OnWriteDone(bool ok) {
       write_buf_ = std::move(queue_.front());
       queue_.pop_front();
       writing_ = true;
+      write_started_ = absl::Now();
       start_write = true;
     }
     // Backpressure: a read paused for a full queue resumes once there is room.
@@ -156,6 +158,18 @@ void TrackReactor::BeginDrain() {
     finish = !reads_done_ && ShouldFinishLocked();
   }
   if (finish) FinishWith(grpc::Status(grpc::StatusCode::UNAVAILABLE, "the server is shutting down"));
+}
+
+void TrackReactor::EndIfStalled(absl::Time now, absl::Duration limit) {
+  if (context_ == nullptr) return;
+  {
+    absl::MutexLock lock(&mu_);
+    if (finished_ || !writing_ || stall_cancelled_ || now - write_started_ < limit) return;
+    stall_cancelled_ = true;
+  }
+  if (metrics_ != nullptr) metrics_->CountStalledStream();
+  // The write in flight then completes with ok=false and the stream finishes as CANCELLED.
+  context_->TryCancel();
 }
 
 void TrackReactor::OnDone() {

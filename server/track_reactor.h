@@ -7,7 +7,8 @@
 // decoding to a pool if large (e.g. 640x480 PNG) frames become common.
 // Thread safety: gRPC may run OnReadDone and OnWriteDone concurrently; shared state is under mu_.
 // The reactor deletes itself in OnDone().
-// Errors: per-frame failures are answered in-band; the stream ends with UNAVAILABLE on drain.
+// Errors: per-frame failures are answered in-band; the stream ends with UNAVAILABLE on drain, and
+// is cancelled when a response waits longer than the stall limit for its client (EndIfStalled()).
 #ifndef HEADTRACK_SERVER_TRACK_REACTOR_H_
 #define HEADTRACK_SERVER_TRACK_REACTOR_H_
 
@@ -31,13 +32,16 @@ class TrackReactor : public grpc::ServerBidiReactor<v1::TrackRequest, v1::TrackR
   static constexpr size_t kMaxQueuedResponses = 4;
 
   // `streams` may be null (no limit); a stream over its limit finishes with RESOURCE_EXHAUSTED.
-  TrackReactor(const ModelRepository* repository, Metrics* metrics, DrainRegistry* drain, StreamLimiter* streams);
+  // `context` (may be null in tests) is cancelled by EndIfStalled().
+  TrackReactor(const ModelRepository* repository, Metrics* metrics, DrainRegistry* drain, StreamLimiter* streams,
+               grpc::CallbackServerContext* context = nullptr);
 
   void OnReadDone(bool ok) override;
   void OnWriteDone(bool ok) override;
   void OnCancel() override {}
   void OnDone() override;
   void BeginDrain() override;
+  void EndIfStalled(absl::Time now, absl::Duration limit) override;
 
  private:
   ~TrackReactor() override = default;
@@ -49,6 +53,7 @@ class TrackReactor : public grpc::ServerBidiReactor<v1::TrackRequest, v1::TrackR
   Metrics* const metrics_;
   DrainRegistry* const drain_;
   StreamLimiter* const streams_;
+  grpc::CallbackServerContext* const context_;
   bool holds_slot_ = false;
   bool registered_ = false;
   TrackSession session_;  // touched only by OnReadDone (one read outstanding)
@@ -58,6 +63,8 @@ class TrackReactor : public grpc::ServerBidiReactor<v1::TrackRequest, v1::TrackR
   v1::TrackResponse write_buf_ ABSL_GUARDED_BY(mu_);  // the response being written
   std::deque<v1::TrackResponse> queue_ ABSL_GUARDED_BY(mu_);
   bool writing_ ABSL_GUARDED_BY(mu_) = false;
+  absl::Time write_started_ ABSL_GUARDED_BY(mu_);  // of the write in flight
+  bool stall_cancelled_ ABSL_GUARDED_BY(mu_) = false;
   bool reading_ ABSL_GUARDED_BY(mu_) = false;
   bool reads_done_ ABSL_GUARDED_BY(mu_) = false;
   bool write_failed_ ABSL_GUARDED_BY(mu_) = false;

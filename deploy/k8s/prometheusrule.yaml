@@ -95,3 +95,10 @@ spec:
             severity: warning
           annotations:
             summary: "headtrackd {{ $labels.instance }} could not load a model version (the previous one keeps serving)"
+
+        - alert: HeadtrackStreamsStalled
+          expr: increase(headtrack_stalled_streams_total[15m]) > 0
+          labels:
+            severity: info
+          annotations:
+            summary: "headtrackd {{ $labels.instance }} cancelled Track streams whose clients stopped reading responses (a capture machine is stuck or too slow)"

@@ -22,6 +22,7 @@
 #include "core/file_util.h"
 #include "gtest/gtest.h"
 #include "proto/headtrack.grpc.pb.h"
+#include "server/metrics.h"
 #include "server/model_repository.h"
 #include "tests/service/service_test_util.h"
 
@@ -434,6 +435,63 @@ TEST(FaultsTest, StreamsBeyondTheConfiguredLimitAreResourceExhausted) {
       },
       kTimeout));
   for (auto& s : open) EXPECT_TRUE(s->Close().ok());
+}
+
+TEST(FaultsTest, AStreamWhoseClientStopsReadingIsCancelledAfterTheStallTimeoutAndFreesItsSlot) {
+  ScratchDir dir;
+  server::ServerOptions options = TestServerOptions(dir.Sub("repo"));
+  options.max_streams = 1;
+  options.write_stall_timeout_s = 0.5;
+  auto server = StartTestServer(options);
+  ASSERT_TRUE(server.ok());
+  ASSERT_TRUE((*server)->repository().Publish("m", QuickModel()).ok());
+  const LabelledSequence& seq = QuickSequences()[0];
+  auto stub =
+      v1::HeadTracker::NewStub(grpc::CreateChannel((*server)->grpc_address(), grpc::InsecureChannelCredentials()));
+  // A client that sends frames and never reads: once flow control stops the server's writes, the
+  // server's response waits, and after the stall timeout the server cancels the stream.
+  grpc::ClientContext context;
+  auto stream = stub->Track(&context);
+  v1::TrackRequest config;
+  *config.mutable_config() = ConfigFor(seq, "m");
+  ASSERT_TRUE(stream->Write(config));
+  int sent = 0;
+  std::thread writer([&] {
+    v1::TrackRequest r;
+    while (true) {
+      *r.mutable_frame() = FrameOf(seq, sent % static_cast<int>(seq.frames.size()));
+      if (!stream->Write(r)) break;  // the server ended the stream
+      ++sent;
+    }
+  });
+  auto stalled = [&] {
+    return absl::StrContains((*server)->metrics().Serialize(), "\nheadtrack_stalled_streams_total 1\n");
+  };
+  ASSERT_TRUE(WaitFor(stalled, kTimeout)) << (*server)->metrics().Serialize();
+  writer.join();
+  // The responses that did arrive before the cancellation (Finish() needs them read).
+  int answered = 0;
+  v1::TrackResponse response;
+  while (stream->Read(&response)) ++answered;
+  const grpc::Status status = stream->Finish();
+  EXPECT_EQ(status.error_code(), grpc::StatusCode::CANCELLED) << status.error_message();
+  EXPECT_LT(answered, sent);
+  std::printf("a client that never read was cancelled after sending %d frames (%d answered): %s\n", sent,
+              answered, status.error_message().c_str());
+  // Its slot (the only one) serves a reading client now, and nothing more was counted as stalled.
+  auto c = client::Client::Create((*server)->grpc_address());
+  ASSERT_TRUE(c.ok());
+  ASSERT_TRUE(WaitFor(
+      [&] {
+        auto s = (*c)->OpenTrackStream(ConfigFor(seq, "m"));
+        if (!s.ok() || !(*s)->Send(FrameOf(seq, 1)).ok()) return false;
+        auto r = (*s)->Receive();
+        const bool served = r.ok() && !r->has_error();
+        (*s)->Close().IgnoreError();
+        return served;
+      },
+      kTimeout));
+  EXPECT_TRUE(stalled());
 }
 
 TEST(FaultsTest, TrainStreamsBeyondTheConfiguredLimitAreResourceExhausted) {
