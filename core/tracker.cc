@@ -122,6 +122,8 @@ absl::StatusOr<TrackResult> Tracker::TrackFrame(const DepthImage& frame, const I
     detail->candidates.clear();
     detail->foreground_pixels = seg.foreground_pixels;
     detail->no_head_vote = false;
+    detail->best_head_distance = detail->best_no_head_distance = 0;
+    detail->best_correlation = kNoCorrelation;
   }
   auto stamp = [&](Clock::time_point a, Clock::time_point b, Clock::time_point c, Clock::time_point d) {
     if (!detail) return;
@@ -147,7 +149,11 @@ absl::StatusOr<TrackResult> Tracker::TrackFrame(const DepthImage& frame, const I
   const Clock::time_point t3 = Clock::now();
 
   const bool no_head = match.best_no_head < options_.no_head_margin * match.best_head_no_window;
-  if (detail) detail->no_head_vote = no_head;
+  if (detail) {
+    detail->no_head_vote = no_head;
+    detail->best_head_distance = match.best_head_no_window;
+    detail->best_no_head_distance = match.best_no_head;
+  }
   if (no_head || match.best.empty()) {
     finish_lost(TrackStatus::kLost, 0.0);
     stamp(t2, t3, t3, t3);
@@ -187,6 +193,7 @@ absl::StatusOr<TrackResult> Tracker::TrackFrame(const DepthImage& frame, const I
     scored[count++] = Scored{m.representative, m.distance, a.correlation, 0.0, a.dx, a.dy, proposal};
   }
   const Clock::time_point t4 = Clock::now();
+  if (detail) detail->best_correlation = best_c;
 
   const double eps = options_.weight_epsilon;
   double total = 0;

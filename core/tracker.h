@@ -91,6 +91,9 @@ struct TrackDetail {
   std::vector<Candidate> candidates;
   int foreground_pixels = 0;
   bool no_head_vote = false;
+  // Smallest D (without the window term) to a head and to a no-head representative, and the
+  // smallest C among the candidates (kNoCorrelation when none was correlated).
+  double best_head_distance = 0, best_no_head_distance = 0, best_correlation = 0;
   StageTimes times;
 };
 

@@ -56,6 +56,45 @@ DepthImage Apply(const DepthImage& src, const Transform& t) {
 
 Window MirrorWindow(const Window& w, int cols) { return Window{cols - w.x1, w.y0, cols - w.x0, w.y1}; }
 
+// The learned "no head" copies of one frame with a visible head at `head` (working pixels), from
+// its reduced, not yet segmented image `raw` (TrainerOptions::negative_stride): out[0] is the frame
+// with the person taken out, out[1] its mirror when mirroring. A copy with too little foreground
+// stays unusable.
+void MakeNegativeCopies(const DepthImage& raw, const Window& head, Segmenter& segmenter, const PersonClassifier* pc,
+                        int min_fg, const TrainerOptions& options, Sample* out, int sequence, int frame) {
+  const int W = static_cast<int>(raw.cols()), H = static_cast<int>(raw.rows());
+  // Drop every component covering part of the head window (as the person classifier's labels
+  // do), then segment what is left as the tracker would.
+  DepthImage img = raw;
+  segmenter.FindComponents(&img);
+  int x0, y0, x1, y1;
+  WindowPixelBounds(head, W, H, &x0, &y0, &x1, &y1);
+  const std::vector<int32_t>& lab = segmenter.labels();
+  std::vector<int> inside(segmenter.components().size(), 0);
+  for (int r = y0; r < y1; ++r) {
+    for (int c = x0; c < x1; ++c) {
+      const int k = lab[r * W + c];
+      if (k >= 0) ++inside[k];
+    }
+  }
+  const double need = std::max(3.0, 0.2 * (x1 - x0) * (y1 - y0));
+  for (int i = 0; i < W * H; ++i) {
+    if (lab[i] >= 0 && inside[lab[i]] >= need) img.data()[i] = 0.f;
+  }
+  const SegmentationResult seg = segmenter.Segment(&img, nullptr, pc);
+  for (int m = 0; m < (options.mirror ? 2 : 1); ++m) {
+    Sample& o = out[m];
+    o.sequence = sequence;
+    o.frame = frame;
+    o.mirrored = m == 1;
+    o.visible = false;
+    o.usable = seg.foreground_pixels >= min_fg;
+    if (o.usable) {
+      ComputeSignature(m == 1 ? Apply(img, Transform{true, 0, 0}) : img, Window{}, options.signature, &o.signature);
+    }
+  }
+}
+
 int ResolveThreads(int t) { return t > 0 ? t : std::max(1u, std::thread::hardware_concurrency()); }
 
 }  // namespace
@@ -76,6 +115,7 @@ absl::Status TrainerOptions::Validate() const {
     return absl::InvalidArgumentError("min_foreground_fraction must be in [0, 1)");
   }
   if (threads < 0) return absl::InvalidArgumentError("threads must be >= 0");
+  if (negative_stride < 0) return absl::InvalidArgumentError("negative_stride must be >= 0");
   return absl::OkStatus();
 }
 
@@ -88,11 +128,11 @@ std::string TrainerOptions::ToText() const {
       "segmentation.min_component_fraction=%g\nsegmentation.keep_depth_band_m=%g\nsignature.k_depth_m=%g\n"
       "distance.k1..k5=%g,%g,%g,%g,%g\nclustering.grid_px=%g\nclustering.depth_bin_m=%g\n"
       "clustering.initial_k_fraction=%g\nclustering.min_members=%d\nclustering.max_iterations=%d\n"
-      "clustering.seed=%d\nlearn_no_head=%d\nmirror=%d\nmin_foreground_fraction=%g\ndefault_head_dz_m=%g\n",
+      "clustering.seed=%d\nlearn_no_head=%d\nnegative_stride=%d\nmirror=%d\nmin_foreground_fraction=%g\ndefault_head_dz_m=%g\n",
       working_width, working_height, s.near_m, s.far_m, s.connect_step_m, s.min_component_fraction,
       s.keep_depth_band_m, signature.k_depth_m, d.k1_mean, d.k2_stddev, d.k3_window, d.k4_rows, d.k5_cols,
       c.grid_px, c.depth_bin_m, c.initial_k_fraction, c.min_members, c.max_iterations, c.seed, learn_no_head,
-      mirror, min_foreground_fraction, default_head_dz_m);
+      negative_stride, mirror, min_foreground_fraction, default_head_dz_m);
 }
 
 Intrinsics WorkingIntrinsics(int input_width, int input_height, const Intrinsics& in, int work_width,
@@ -157,7 +197,11 @@ absl::StatusOr<std::shared_ptr<const Model>> TrainModel(const std::vector<const 
     }
   }
   const int copies = static_cast<int>(transforms.size());
-  std::vector<Sample> samples(jobs.size() * copies);
+  // Learned "no head" copies per frame: the person removed, plain and mirrored.
+  const bool augment_negatives = options.learn_no_head && options.negative_stride > 0;
+  const int negative_copies = augment_negatives ? (options.mirror ? 2 : 1) : 0;
+  const int slots = copies + negative_copies;
+  std::vector<Sample> samples(jobs.size() * slots);
   const int threads = ResolveThreads(options.threads);
   std::atomic<bool> cancelled{false};
   const int min_fg = static_cast<int>(options.min_foreground_fraction * W * H);
@@ -229,13 +273,17 @@ absl::StatusOr<std::shared_ptr<const Model>> TrainModel(const std::vector<const 
       const LabelledSequence& s = *sequences[si];
       const FrameLabel& label = s.labels[f];
       mappings[si].Reduce(s.frames[f], &work);
-      const SegmentationResult seg = segmenter.Segment(&work, nullptr, pc);
       const Window base = mappings[si].InputToWork(label.window).ClippedTo(W, H);
+      if (negative_copies > 0 && label.visible && !base.empty() && f % options.negative_stride == 0) {
+        const DepthImage raw = work;
+        MakeNegativeCopies(raw, base, segmenter, pc, min_fg, options, &samples[j * slots + copies], si, f);
+      }
+      const SegmentationResult seg = segmenter.Segment(&work, nullptr, pc);
       // Shifted copies only of heads wholly inside the picture: a clipped label cannot be moved.
       const bool interior = base.x0 > 0.5 && base.y0 > 0.5 && base.x1 < W - 0.5 && base.y1 < H - 0.5;
       for (int copy = 0; copy < copies; ++copy) {
         const Transform& t = transforms[copy];
-        Sample& out = samples[j * copies + copy];
+        Sample& out = samples[j * slots + copy];
         out.sequence = si;
         out.frame = f;
         out.mirrored = t.mirror;

@@ -31,6 +31,14 @@ struct TrainerOptions {
   // Keep clustered frames without a visible head as "no head" representatives, so the tracker can
   // recognise an empty scene instead of inventing a window.
   bool learn_no_head = true;
+  // With learn_no_head: also learn a "no head" copy of every negative_stride-th labelled frame
+  // with a visible head (0: off), with the person taken out of the picture: the components that
+  // cover the head window are removed and the rest is segmented again. Whatever furniture the
+  // segmentation keeps in an empty room is then learned as "no head here" (mirrored too with
+  // `mirror`). The movies' own head-less frames are few (about 5 %), and without these copies a
+  // shelf kept in an empty room was given a head window. Paper preset, no-head frames of seen
+  // subjects given a window, seeds 1/2/3: 37.4/16.9/18.3 % without, 24.2/5.6/18.3 % with stride 4.
+  int negative_stride = 4;
   // Learn which connected components are the person's from the labels (see PersonClassifier);
   // off means "the largest component".
   bool learn_person_classifier = true;

@@ -1,0 +1,99 @@
+// Training-side behaviour of TrainModel that the end-to-end tests do not isolate.
+#include <memory>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "core/tracker.h"
+#include "core/trainer.h"
+
+namespace headtrack {
+namespace {
+
+constexpr int kSize = 64;
+constexpr float kShelfDepth = 1.3f;
+
+// A 64x64 scene: a "shelf" block at the right edge, and (when `with_person`) a person at 1.0 m
+// whose head is a 10x12 block above a torso, its left edge at column `x`.
+DepthImage Scene(int x, bool with_person) {
+  DepthImage d = DepthImage::Zero(kSize, kSize);
+  for (int r = 8; r < 60; ++r) {
+    for (int c = 52; c < 62; ++c) d(r, c) = kShelfDepth + 0.002f * (r % 5);
+  }
+  if (with_person) {
+    for (int r = 14; r < 26; ++r) {
+      for (int c = x + 6; c < x + 16; ++c) d(r, c) = 1.0f + 0.004f * std::abs(c - x - 11);
+    }
+    for (int r = 26; r < kSize; ++r) {
+      for (int c = x; c < x + 22; ++c) d(r, c) = 1.05f;
+    }
+  }
+  return d;
+}
+
+// Every frame shows the person (so the sequence itself has no head-less frame).
+LabelledSequence PersonWithShelf() {
+  LabelledSequence s;
+  s.name = "person_with_shelf";
+  s.info.intrinsics = Intrinsics{55.4, 55.4, 32.0, 32.0};
+  for (int f = 0; f < 24; ++f) {
+    const int x = 6 + f % 12;
+    s.frames.push_back(Scene(x, true));
+    FrameLabel l;
+    l.frame = f;
+    l.visible = true;
+    l.window = Window{x + 6.0, 14.0, x + 16.0, 26.0};
+    s.labels.push_back(l);
+  }
+  return s;
+}
+
+std::shared_ptr<const Model> Train(int negative_stride) {
+  const LabelledSequence seq = PersonWithShelf();
+  TrainerOptions o;
+  o.threads = 1;
+  o.negative_stride = negative_stride;
+  o.learn_person_classifier = false;  // keep the largest component and those near its depth
+  o.segmentation.keep_depth_band_m = 0.5;
+  auto model = TrainModel({&seq}, o);
+  EXPECT_TRUE(model.ok()) << model.status();
+  return model.ok() ? *model : nullptr;
+}
+
+TEST(NegativeCopies, AMovieWithoutHeadlessFramesStillTeachesTheRoomWithThePersonTakenOut) {
+  const auto without = Train(0);
+  const auto with = Train(1);
+  ASSERT_TRUE(without && with);
+  EXPECT_EQ(without->summary().negative_representatives, 0);
+  EXPECT_GT(with->summary().negative_representatives, 0);
+  for (const Representative& r : with->representatives()) {
+    if (r.negative) EXPECT_TRUE(r.signature.window.empty());
+  }
+}
+
+TEST(NegativeCopies, TheShelfAloneIsRecognisedAsNoHead) {
+  for (const int stride : {0, 1}) {
+    const auto model = Train(stride);
+    ASSERT_TRUE(model);
+    Tracker tracker(model);
+    TrackDetail detail;
+    auto r = tracker.Track(Scene(0, false), Intrinsics{55.4, 55.4, 32.0, 32.0}, 0, &detail);
+    ASSERT_TRUE(r.ok()) << r.status();
+    // Only the model that learned the room without the person knows what "no head" looks like.
+    EXPECT_EQ(detail.no_head_vote, stride == 1) << "stride " << stride;
+  }
+  // ... while the person in front of the shelf is still tracked.
+  Tracker tracker(Train(1));
+  auto p = tracker.Track(Scene(10, true), Intrinsics{55.4, 55.4, 32.0, 32.0});
+  ASSERT_TRUE(p.ok()) << p.status();
+  EXPECT_EQ(p->status, TrackStatus::kTracking);
+}
+
+TEST(NegativeCopies, ANegativeStrideBelowZeroIsRejected) {
+  TrainerOptions o;
+  o.negative_stride = -1;
+  EXPECT_FALSE(o.Validate().ok());
+}
+
+}  // namespace
+}  // namespace headtrack
