@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <vector>
 
 #if defined(__SSE2__)
 #include <emmintrin.h>
@@ -84,6 +85,46 @@ Window CameraMapping::InputToWork(const Window& w) const {
                 (w.x1 - in_.cx_px) * sx + work_.cx_px, (w.y1 - in_.cy_px) * sy + work_.cy_px};
 }
 
+namespace {
+
+#if defined(__SSE2__)
+// Statistics of 4 * kVectors adjacent columns over `rows` rows starting at `top`: the nearest and
+// farthest valid depth, their sum and count (valid: 0 < d < 1e6). kVectors independent
+// accumulators per statistic, so that the rows' dependency chains overlap.
+template <int kVectors>
+void ColumnStats(const float* top, Eigen::Index stride, int rows, float* lo_out, float* hi_out, float* sum_out,
+                 int32_t* count_out) {
+  const __m128 zero = _mm_setzero_ps(), big = _mm_set1_ps(1e30f), max_depth = _mm_set1_ps(1e6f);
+  __m128 lo[kVectors], hi[kVectors], sum[kVectors];
+  __m128i count[kVectors];
+  for (int v = 0; v < kVectors; ++v) {
+    lo[v] = big;
+    hi[v] = sum[v] = zero;
+    count[v] = _mm_setzero_si128();
+  }
+  for (int y = 0; y < rows; ++y) {
+    const float* row = top + y * stride;
+    for (int v = 0; v < kVectors; ++v) {
+      const __m128 d = _mm_loadu_ps(row + 4 * v);
+      const __m128 valid = _mm_and_ps(_mm_cmpgt_ps(d, zero), _mm_cmplt_ps(d, max_depth));
+      const __m128 kept = _mm_and_ps(valid, d);
+      lo[v] = _mm_min_ps(lo[v], _mm_or_ps(kept, _mm_andnot_ps(valid, big)));
+      hi[v] = _mm_max_ps(hi[v], kept);
+      sum[v] = _mm_add_ps(sum[v], kept);
+      count[v] = _mm_sub_epi32(count[v], _mm_castps_si128(valid));
+    }
+  }
+  for (int v = 0; v < kVectors; ++v) {
+    _mm_storeu_ps(lo_out + 4 * v, lo[v]);
+    _mm_storeu_ps(hi_out + 4 * v, hi[v]);
+    _mm_storeu_ps(sum_out + 4 * v, sum[v]);
+    _mm_storeu_si128(reinterpret_cast<__m128i*>(count_out + 4 * v), count[v]);
+  }
+}
+#endif
+
+}  // namespace
+
 void CameraMapping::Reduce(const DepthImage& input, DepthImage* work, float edge_m,
                            float min_valid_fraction) const {
   if (identity_) {
@@ -96,92 +137,80 @@ void CameraMapping::Reduce(const DepthImage& input, DepthImage* work, float edge
   }
   work->setZero(work_h_, work_w_);
   const Eigen::Index stride = input.cols();
-  // One working pixel from its footprint's statistics: the mean of the valid pixels, or of those
-  // within edge_m of the nearest where the footprint straddles a depth edge. The sums run over the
-  // footprint row by row, left to right, skipping invalid pixels (adding 0 for them is the same).
-  auto finish = [&](int r, int c, int r0, int r1, int c0, int c1, float lo, float hi, float sum, int n) {
-    const int area = (r1 - r0) * (c1 - c0);
-    if (n == 0 || n < min_valid_fraction * area) return;
-    if (hi - lo <= edge_m) {
-      (*work)(r, c) = sum / n;
-      return;
-    }
-    // Straddles a depth edge: keep the near surface only.
-    const float near_limit = lo + edge_m;
-    float s2 = 0.f;
-    int n2 = 0;
-    for (int y = r0; y < r1; ++y) {
-      const float* row = input.data() + y * stride;
-      for (int x = c0; x < c1; ++x) {
-        const float d = row[x];
-        const bool keep = (d > 0.f) & (d <= near_limit);
-        s2 += keep ? d : 0.f;
-        n2 += keep;
-      }
-    }
-    (*work)(r, c) = s2 / n2;
-  };
+  // Column-first: for each working row, every input column of its footprint rows is reduced to
+  // (nearest valid depth, farthest valid depth, sum, count) in one contiguous pass over those rows,
+  // then each working pixel combines the columns of its footprint. Sums therefore run down each
+  // column and then across the columns, not row by row; the result differs from a row-major sum
+  // only by float rounding. Valid means 0 < d < 1e6: NaN, infinities, zeros and negative depths
+  // are skipped.
+  const int w = in_w_;
+  std::vector<float> columns(static_cast<size_t>(w) * 3);
+  std::vector<int32_t> counts(w);
+  float* col_lo = columns.data();
+  float* col_hi = col_lo + w;
+  float* col_sum = col_hi + w;
   for (int r = 0; r < work_h_; ++r) {
     const int r0 = row_begin_[r], r1 = row_end_[r];
     if (r1 <= r0) continue;
-    int c = 0;
+    int x = 0;
 #if defined(__SSE2__)
-    // Four working pixels at once, one per lane, each lane summing its own footprint in the same
-    // order as the scalar loop below; lanes whose footprint is narrower than the widest mask the rest.
-    const __m128 zero = _mm_setzero_ps(), big = _mm_set1_ps(1e30f), max_depth = _mm_set1_ps(1e6f);
-    for (; c + 4 <= work_w_; c += 4) {
-      int begin[4], width[4], widest = 0;
-      for (int l = 0; l < 4; ++l) {
-        width[l] = std::max(0, col_end_[c + l] - col_begin_[c + l]);
-        begin[l] = width[l] > 0 ? col_begin_[c + l] : 0;
-        widest = std::max(widest, width[l]);
-      }
-      const __m128i widths = _mm_setr_epi32(width[0], width[1], width[2], width[3]);
-      __m128 lo = big, hi = zero, sum = zero;
-      __m128i count = _mm_setzero_si128();
-      for (int y = r0; y < r1; ++y) {
-        const float* row = input.data() + y * stride;
-        for (int k = 0; k < widest; ++k) {
-          auto at = [&](int l) { return row[begin[l] + (k < width[l] ? k : 0)]; };
-          const __m128 d = _mm_setr_ps(at(0), at(1), at(2), at(3));
-          const __m128 in_lane = _mm_castsi128_ps(_mm_cmpgt_epi32(widths, _mm_set1_epi32(k)));
-          const __m128 valid = _mm_and_ps(_mm_and_ps(_mm_cmpgt_ps(d, zero), _mm_cmplt_ps(d, max_depth)), in_lane);
-          const __m128 kept = _mm_and_ps(valid, d);
-          lo = _mm_min_ps(lo, _mm_or_ps(kept, _mm_andnot_ps(valid, big)));
-          hi = _mm_max_ps(hi, kept);
-          sum = _mm_add_ps(sum, kept);
-          count = _mm_sub_epi32(count, _mm_castps_si128(valid));
-        }
-      }
-      alignas(16) float lo_l[4], hi_l[4], sum_l[4];
-      alignas(16) int32_t n_l[4];
-      _mm_store_ps(lo_l, lo);
-      _mm_store_ps(hi_l, hi);
-      _mm_store_ps(sum_l, sum);
-      _mm_store_si128(reinterpret_cast<__m128i*>(n_l), count);
-      for (int l = 0; l < 4; ++l) {
-        if (width[l] == 0) continue;
-        finish(r, c + l, r0, r1, begin[l], begin[l] + width[l], lo_l[l], hi_l[l], sum_l[l], n_l[l]);
-      }
+    // Two vectors (8 columns) at a time: more accumulators than that no longer fit the 16 SSE
+    // registers.
+    const float* top = input.data() + r0 * stride;
+    for (; x + 8 <= w; x += 8) {
+      ColumnStats<2>(top + x, stride, r1 - r0, col_lo + x, col_hi + x, col_sum + x, counts.data() + x);
+    }
+    for (; x + 4 <= w; x += 4) {
+      ColumnStats<1>(top + x, stride, r1 - r0, col_lo + x, col_hi + x, col_sum + x, counts.data() + x);
     }
 #endif
-    for (; c < work_w_; ++c) {
+    for (; x < w; ++x) {
+      float lo = 1e30f, hi = 0.f, sum = 0.f;
+      int32_t n = 0;
+      for (int y = r0; y < r1; ++y) {
+        const float d = input.data()[y * stride + x];
+        const bool valid = (d > 0.f) & (d < 1e6f);
+        lo = std::min(lo, valid ? d : 1e30f);
+        hi = std::max(hi, valid ? d : 0.f);
+        sum += valid ? d : 0.f;
+        n += valid;
+      }
+      col_lo[x] = lo;
+      col_hi[x] = hi;
+      col_sum[x] = sum;
+      counts[x] = n;
+    }
+    for (int c = 0; c < work_w_; ++c) {
       const int c0 = col_begin_[c], c1 = col_end_[c];
       if (c1 <= c0) continue;
       float lo = 1e30f, hi = 0.f, sum = 0.f;
       int n = 0;
+      for (int k = c0; k < c1; ++k) {
+        lo = std::min(lo, col_lo[k]);
+        hi = std::max(hi, col_hi[k]);
+        sum += col_sum[k];
+        n += counts[k];
+      }
+      const int area = (r1 - r0) * (c1 - c0);
+      if (n == 0 || n < min_valid_fraction * area) continue;
+      if (hi - lo <= edge_m) {
+        (*work)(r, c) = sum / n;
+        continue;
+      }
+      // Straddles a depth edge: keep the near surface only.
+      const float near_limit = lo + edge_m;
+      float s2 = 0.f;
+      int n2 = 0;
       for (int y = r0; y < r1; ++y) {
         const float* row = input.data() + y * stride;
-        for (int x = c0; x < c1; ++x) {
-          const float d = row[x];
-          const bool valid = (d > 0.f) & (d < 1e6f);  // rejects NaN and +inf too
-          lo = std::min(lo, valid ? d : 1e30f);
-          hi = std::max(hi, valid ? d : 0.f);
-          sum += valid ? d : 0.f;
-          n += valid;
+        for (int k = c0; k < c1; ++k) {
+          const float d = row[k];
+          const bool keep = (d > 0.f) & (d <= near_limit);
+          s2 += keep ? d : 0.f;
+          n2 += keep;
         }
       }
-      finish(r, c, r0, r1, c0, c1, lo, hi, sum, n);
+      (*work)(r, c) = s2 / n2;
     }
   }
 }

@@ -1,12 +1,13 @@
-// CameraMapping::Reduce against a plain reference (the loop it replaced, copied below): the same
-// working image bit for bit, since both sum each footprint row by row, left to right, on random
-// frames with NaN, infinities, zeros, negative depths and depth edges, at several sizes and
-// intrinsics (uneven footprints, upsampling, footprints cut by the image border).
+// CameraMapping::Reduce against a plain reference (a row-major loop over each footprint, copied
+// below) on random frames with NaN, infinities, zeros, negative depths and depth edges, at several
+// sizes and intrinsics (uneven footprints, upsampling, footprints cut by the image border). Reduce
+// sums each footprint column by column, so the two agree up to float rounding: the same pixels are
+// empty, every decision (too few valid pixels, depth edge) is the same since minimum, maximum and
+// counts are exact, and the values differ by a few units in the last place at most.
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <cmath>
-#include <cstring>
 #include <limits>
 #include <random>
 #include <string>
@@ -114,7 +115,7 @@ DepthImage RandomFrame(std::mt19937* rng, int w, int h) {
   return img;
 }
 
-TEST(ReduceEquality, FastPathAgreesWithTheReferenceBitForBitOnRandomFrames) {
+TEST(ReduceEquality, FastPathAgreesWithTheReferenceUpToSummationOrderOnRandomFrames) {
   std::mt19937 rng(9);
   struct Size {
     int w, h;
@@ -142,9 +143,11 @@ TEST(ReduceEquality, FastPathAgreesWithTheReferenceBitForBitOnRandomFrames) {
     ASSERT_EQ(got.rows(), want.rows());
     ASSERT_EQ(got.cols(), want.cols());
     for (Eigen::Index i = 0; i < want.size(); ++i) {
-      ASSERT_EQ(std::memcmp(&got.data()[i], &want.data()[i], sizeof(float)), 0)
-          << "trial " << trial << " pixel " << i << ": " << got.data()[i] << " vs " << want.data()[i];
-      nonzero += want.data()[i] > 0.f;
+      const float g = got.data()[i], v = want.data()[i];
+      ASSERT_EQ(g == 0.f, v == 0.f) << "trial " << trial << " pixel " << i << ": " << g << " vs " << v;
+      // A sum of at most a few hundred positive floats: the order changes it by far less than 1e-5.
+      ASSERT_LE(std::abs(g - v), 1e-5f * v) << "trial " << trial << " pixel " << i << ": " << g << " vs " << v;
+      nonzero += v > 0.f;
     }
     ++frames;
   }
