@@ -70,6 +70,17 @@ v1::TrainConfig TrainAll(const std::string& model) {
   return config;
 }
 
+// Opens a Track stream on model "m", sends one frame of `seq` and closes it: true when the frame
+// was tracked (the server had a slot for the stream).
+bool AFreshStreamIsServed(client::Client& c, const LabelledSequence& seq) {
+  auto s = c.OpenTrackStream(ConfigFor(seq, "m"));
+  if (!s.ok() || !(*s)->Send(FrameOf(seq, 1)).ok()) return false;
+  auto r = (*s)->Receive();
+  const bool served = r.ok() && !r->has_error();
+  (*s)->Close().IgnoreError();
+  return served;
+}
+
 // The trainer's own stages (after the server's "receive" and "load", before "publish").
 bool IsTrainerStage(const std::string& stage) {
   return stage != "receive" && stage != "load" && stage != "publish";
@@ -424,16 +435,7 @@ TEST(FaultsTest, StreamsBeyondTheConfiguredLimitAreResourceExhausted) {
   // Closing one frees its slot.
   EXPECT_TRUE(open[0]->Close().ok());
   open.erase(open.begin());
-  ASSERT_TRUE(WaitFor(
-      [&] {
-        auto s = (*c)->OpenTrackStream(ConfigFor(seq, "m"));
-        if (!s.ok() || !(*s)->Send(FrameOf(seq, 1)).ok()) return false;
-        auto r = (*s)->Receive();
-        const bool served = r.ok() && !r->has_error();
-        (*s)->Close().IgnoreError();
-        return served;
-      },
-      kTimeout));
+  ASSERT_TRUE(WaitFor([&] { return AFreshStreamIsServed(**c, seq); }, kTimeout));
   for (auto& s : open) EXPECT_TRUE(s->Close().ok());
 }
 
@@ -481,16 +483,7 @@ TEST(FaultsTest, AStreamWhoseClientStopsReadingIsCancelledAfterTheStallTimeoutAn
   // Its slot (the only one) serves a reading client now, and nothing more was counted as stalled.
   auto c = client::Client::Create((*server)->grpc_address());
   ASSERT_TRUE(c.ok());
-  ASSERT_TRUE(WaitFor(
-      [&] {
-        auto s = (*c)->OpenTrackStream(ConfigFor(seq, "m"));
-        if (!s.ok() || !(*s)->Send(FrameOf(seq, 1)).ok()) return false;
-        auto r = (*s)->Receive();
-        const bool served = r.ok() && !r->has_error();
-        (*s)->Close().IgnoreError();
-        return served;
-      },
-      kTimeout));
+  ASSERT_TRUE(WaitFor([&] { return AFreshStreamIsServed(**c, seq); }, kTimeout));
   EXPECT_TRUE(stalled());
 }
 
