@@ -244,6 +244,8 @@ absl::StatusOr<TrackResult> Tracker::TrackFrame(const DepthImage& frame, const I
     return result;
   }
 
+  win = RefineWindow(work_, win, options_.refinement);
+
   // 3D centre: surface depth in the window plus the learned offset, back-projected.
   const double u = win.center_x() + du * win.width(), v = win.center_y() + dv * win.height();
   const std::optional<float> surface = SurfaceDepth(work_, win);

@@ -19,6 +19,7 @@
 #include "core/signature.h"
 #include "core/smoothing.h"
 #include "core/types.h"
+#include "core/window_refinement.h"
 
 namespace headtrack {
 
@@ -67,6 +68,10 @@ struct TrackerOptions {
   bool use_previous_window = true;
   // Let the previous window guide segmentation (see Segmenter::Segment) while tracking.
   bool guided_segmentation = true;
+  // Widen the interpolated window's sides to the segmented head's silhouette (RefineWindow; on by
+  // default, refinement.enabled = false keeps the interpolated window). Applied in every
+  // interpolation mode, before the 3D centre, smoothing and the next frame's window term.
+  WindowRefinementOptions refinement;
   // One-euro smoothing of the window and 3D centre; reset on re-acquisition.
   bool smoothing = false;
   OneEuroOptions smoothing_options;

@@ -106,6 +106,7 @@ TrackerOptions HandOptions(InterpolationMode mode = InterpolationMode::kFull) {
   o.no_head_margin = 1.0;
   o.use_previous_window = true;
   o.smoothing = false;
+  o.refinement.enabled = false;  // the interpolated window itself
   return o;
 }
 
@@ -204,6 +205,23 @@ TEST(Tracker, NearestOnlyModeReturnsTheNearestRepresentativesWindow) {
   EXPECT_DOUBLE_EQ(r->window.x0, 3);
   EXPECT_DOUBLE_EQ(r->window.y0, 3);
   EXPECT_DOUBLE_EQ(r->window.x1, 11);
+  EXPECT_DOUBLE_EQ(r->window.y1, 11);
+}
+
+TEST(Tracker, WidensTheInterpolatedWindowToTheHeadsSilhouetteWhenRefinementIsOn) {
+  // The nearest representative proposes 3..11 x 3..11 over the block at columns and rows 4..11.
+  // Refinement reads rows 3..7 (0.6 of the height, rounded up); rows 4..7 hold the block's run
+  // 4..11, so the right side moves out to 12 (within 0.35 * 8 = 2.8); the left side, already
+  // outside the block at 3, is not narrowed; top and bottom stay.
+  TrackerOptions o = HandOptions(InterpolationMode::kNearestOnly);
+  o.refinement.enabled = true;
+  Tracker tracker(ThreeCandidateModel(), o);
+  auto r = tracker.Track(BlockFrame(), kK, 0);
+  ASSERT_TRUE(r.ok());
+  ASSERT_EQ(r->status, TrackStatus::kTracking);
+  EXPECT_DOUBLE_EQ(r->window.x0, 3);
+  EXPECT_DOUBLE_EQ(r->window.y0, 3);
+  EXPECT_DOUBLE_EQ(r->window.x1, 12);
   EXPECT_DOUBLE_EQ(r->window.y1, 11);
 }
 

@@ -1,0 +1,56 @@
+// Stage 5b: widening the interpolated head window to the segmented head's silhouette.
+// Thread safety: free functions; safe from any thread.
+// Units: working pixels and metres.
+//
+// Why: a candidate's correlation reads only the pixels inside its own window, so a representative
+// whose window is narrower than the test head (a frontal head against a turned one, whose profile
+// is wider) correlates about as well as one of the right width, and the interpolated window comes
+// out too narrow: on held-out simulated movies (seed 1) most frames at IoU 0.5 to 0.7 had the
+// head's centre within a pixel but a window about 0.7 of the head's width. The sides of a head
+// are depth discontinuities against the room behind, so the segmented foreground shows where they
+// are. The window is only widened, never narrowed, and its top and bottom are left alone: hair
+// lies outside the labelled head (the projected skull), so the silhouette of a thick-haired head
+// is larger than its window, and the chin is no silhouette edge (the neck continues below it).
+#ifndef HEADTRACK_CORE_WINDOW_REFINEMENT_H_
+#define HEADTRACK_CORE_WINDOW_REFINEMENT_H_
+
+#include "core/types.h"
+
+namespace headtrack {
+
+struct WindowRefinementOptions {
+  // Off: the interpolated window is returned unchanged.
+  bool enabled = true;
+  // Head pixels: foreground within this distance of the window's surface depth (SurfaceDepth).
+  // Wide enough for the ears and the sides of a turned head, which lie behind the face; a hand in
+  // front of the face or a shelf farther back ends the head's run.
+  double depth_band_m = 0.12;
+  // The sides are read on the rows from the window's top down to this fraction of its height,
+  // where a head is widest; lower rows reach the neck and, in a window placed too low, the
+  // shoulders.
+  double side_rows_fraction = 0.6;
+  // A side may move outward by at most this fraction of the window's width; a silhouette edge
+  // farther out (the head fused with a hand, an arm or furniture at its depth) leaves it in place.
+  double grow_fraction = 0.35;
+  // A row whose run of head pixels is wider than this many window widths (1 + 2 grow_fraction: a
+  // run that both sides could reach) is not the head (the shoulders, a hand beside the head) and
+  // moves neither side.
+  double max_run_widths = 1.7;
+  // Where the true edge lies beyond the last head pixel. The working image samples depth near
+  // each pixel's centre, so that pixel is foreground when the head covers its centre and the
+  // pixel's outer border is the unbiased estimate: 0.
+  double edge_margin_px = 0.0;
+  // Each side is the outermost but `outlier_rank` of the rows that see one, so that a single
+  // noisy pixel beside the head does not move it (0: the outermost).
+  int outlier_rank = 1;
+};
+
+// Returns `w` with its left and right edges moved outward to the silhouette of the head under the
+// window's centre. `foreground` is the segmented working image (0 = background). A side without a
+// usable silhouette edge (no foreground under the centre column, a run that reaches the picture's
+// border or lies beyond the allowed movement) stays where it is; the top and bottom always do.
+Window RefineWindow(const DepthImage& foreground, const Window& w, const WindowRefinementOptions& options);
+
+}  // namespace headtrack
+
+#endif  // HEADTRACK_CORE_WINDOW_REFINEMENT_H_

@@ -1,0 +1,98 @@
+#include "core/window_refinement.h"
+
+#include <gtest/gtest.h>
+
+namespace headtrack {
+namespace {
+
+// A 32x32 working image with a synthetic head at 1.0 m: columns 10..19 (10 pixels wide) on rows
+// 6..17, over a body (rows 18..31, columns 4..27) at 1.05 m.
+DepthImage HeadAndBody() {
+  DepthImage f = DepthImage::Zero(32, 32);
+  f.block(6, 10, 12, 10).setConstant(1.0f);
+  f.block(18, 4, 14, 24).setConstant(1.05f);
+  return f;
+}
+
+void ExpectWindow(const Window& w, double x0, double y0, double x1, double y1) {
+  EXPECT_DOUBLE_EQ(w.x0, x0);
+  EXPECT_DOUBLE_EQ(w.y0, y0);
+  EXPECT_DOUBLE_EQ(w.x1, x1);
+  EXPECT_DOUBLE_EQ(w.y1, y1);
+}
+
+TEST(WindowRefinement, WidensANarrowWindowToTheSidesOfASyntheticHead) {
+  // Window 11.5..18.5 (7 wide) over the head: the run on every row is columns 10..19, so the
+  // sides move to 10 and 20 (both within 0.35 * 7 = 2.45 of the window); top and bottom stay.
+  const Window w = RefineWindow(HeadAndBody(), Window{11.5, 6.2, 18.5, 18.0}, WindowRefinementOptions{});
+  ExpectWindow(w, 10.0, 6.2, 20.0, 18.0);
+}
+
+TEST(WindowRefinement, NeverNarrowsAWindowWiderThanTheHead) {
+  const Window in{9.0, 6.0, 21.0, 18.0};
+  const Window w = RefineWindow(HeadAndBody(), in, WindowRefinementOptions{});
+  ExpectWindow(w, 9.0, 6.0, 21.0, 18.0);
+}
+
+TEST(WindowRefinement, LeavesASideWhoseSilhouetteIsFartherThanTheAllowedGrowth) {
+  // Window 13..17 (4 wide): growth is limited to 0.35 * 4 = 1.4, so neither edge (3 away) moves.
+  const Window w = RefineWindow(HeadAndBody(), Window{13.0, 6.0, 17.0, 18.0}, WindowRefinementOptions{});
+  ExpectWindow(w, 13.0, 6.0, 17.0, 18.0);
+}
+
+TEST(WindowRefinement, IgnoresTheShouldersBelowAWindowPlacedTooLow) {
+  // Window rows 12..28 reads rows 12..21 (0.6 of 16 = 9.6, rounded up): rows 18..21 are the body,
+  // whose run (columns 4..27, 24 wide) is more than 1.7 window widths (1.7 * 8 = 13.6), so only the
+  // head rows 12..17 count: sides 10 and 20.
+  const Window w = RefineWindow(HeadAndBody(), Window{11.0, 12.0, 19.0, 28.0}, WindowRefinementOptions{});
+  ExpectWindow(w, 10.0, 12.0, 20.0, 28.0);
+}
+
+TEST(WindowRefinement, StopsTheHeadsRunAtAHandInFrontOfIt) {
+  // A hand 0.3 m in front of the head covers columns 7..10 on rows 6..17: column 10 is then no
+  // head pixel (outside the 0.12 m band around the 1.0 m surface), so the left side moves only to
+  // column 11; the right side to 20.
+  DepthImage f = HeadAndBody();
+  f.block(6, 7, 12, 4).setConstant(0.7f);
+  const Window w = RefineWindow(f, Window{11.5, 6.0, 18.5, 18.0}, WindowRefinementOptions{});
+  ExpectWindow(w, 11.0, 6.0, 20.0, 18.0);
+}
+
+TEST(WindowRefinement, OneNoisyPixelBesideTheHeadDoesNotMoveTheSide) {
+  // One head-depth pixel at column 9 of row 8 makes that row's run 9..19; with outlier_rank 1 the
+  // second-outermost row (10) decides. With outlier_rank 0 the noisy pixel wins.
+  // (Window 11..19: growth up to 0.35 * 8 = 2.8, so column 9 would be within reach.)
+  DepthImage f = HeadAndBody();
+  f(8, 9) = 1.0f;
+  const Window in{11.0, 6.0, 19.0, 18.0};
+  EXPECT_DOUBLE_EQ(RefineWindow(f, in, WindowRefinementOptions{}).x0, 10.0);
+  WindowRefinementOptions outermost;
+  outermost.outlier_rank = 0;
+  EXPECT_DOUBLE_EQ(RefineWindow(f, in, outermost).x0, 9.0);
+}
+
+TEST(WindowRefinement, ARunReachingThePicturesBorderMovesNoSide) {
+  // The head touches the left border (columns 0..5): only the right side moves, to 6.
+  DepthImage f = DepthImage::Zero(32, 32);
+  f.block(6, 0, 12, 6).setConstant(1.0f);
+  const Window w = RefineWindow(f, Window{0.5, 6.0, 5.0, 18.0}, WindowRefinementOptions{});
+  ExpectWindow(w, 0.5, 6.0, 6.0, 18.0);
+}
+
+TEST(WindowRefinement, TheEdgeMarginMovesBothSidesOutward) {
+  WindowRefinementOptions o;
+  o.edge_margin_px = 0.5;
+  const Window w = RefineWindow(HeadAndBody(), Window{11.5, 6.0, 18.5, 18.0}, o);
+  ExpectWindow(w, 9.5, 6.0, 20.5, 18.0);
+}
+
+TEST(WindowRefinement, DisabledOrWithoutForegroundReturnsTheWindowUnchanged) {
+  const Window in{11.5, 6.0, 18.5, 18.0};
+  WindowRefinementOptions off;
+  off.enabled = false;
+  ExpectWindow(RefineWindow(HeadAndBody(), in, off), 11.5, 6.0, 18.5, 18.0);
+  ExpectWindow(RefineWindow(DepthImage::Zero(32, 32), in, WindowRefinementOptions{}), 11.5, 6.0, 18.5, 18.0);
+}
+
+}  // namespace
+}  // namespace headtrack
