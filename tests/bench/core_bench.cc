@@ -17,6 +17,7 @@
 #include "core/match_index.h"
 #include "core/matcher.h"
 #include "core/model.h"
+#include "core/reduce.h"
 #include "core/signature.h"
 #include "core/tracker.h"
 #include "core/trainer.h"
@@ -239,6 +240,50 @@ void BM_TrackInput(benchmark::State& state) {
   TrackMovies(state, HeldOutSequences(w, h, w > 64 ? 300 : int64_t{1} << 40), ModelWith(kPaperRepresentatives));
 }
 BENCHMARK(BM_TrackInput)->Args({64, 64})->Args({320, 240})->Args({640, 480})->ArgNames({"w", "h"})->Unit(benchmark::kMicrosecond);
+
+// Reduce alone, from a w x h input to the 64x64 working camera with the same field of view, on
+// synthetic frames (a near person-sized blob, a far wall, an invalid band). `frames` distinct
+// frames are cycled: 1 keeps the frame in cache, as when it was just decoded; 64 frames of
+// 640x480 (79 MB) come from memory every time.
+void BM_Reduce(benchmark::State& state) {
+  const int w = static_cast<int>(state.range(0)), h = static_cast<int>(state.range(1));
+  const int frames = static_cast<int>(state.range(2));
+  const Intrinsics work{55.4256, 55.4256, 32.0, 32.0};
+  const double scale = w / 64.0;
+  const Intrinsics in{work.fx_px * scale, work.fy_px * scale, w / 2.0, h / 2.0};
+  auto mapping = CameraMapping::Create(w, h, in, 64, 64, work);
+  if (!mapping.ok()) {
+    state.SkipWithError(std::string(mapping.status().message()).c_str());
+    return;
+  }
+  std::vector<DepthImage> inputs(frames);
+  for (int f = 0; f < frames; ++f) {
+    DepthImage& d = inputs[f];
+    d.resize(h, w);
+    for (int y = 0; y < h; ++y) {
+      for (int x = 0; x < w; ++x) {
+        const double dx = (x - w * (0.4 + 0.002 * f)) / w, dy = (y - h * 0.6) / h;
+        float v = dx * dx + dy * dy < 0.06 ? 1.0f + 0.1f * static_cast<float>(dx) : 2.8f;
+        if (x < w / 16) v = 0.f;
+        d(y, x) = v;
+      }
+    }
+  }
+  DepthImage out;
+  int64_t i = 0;
+  for (auto _ : state) {
+    mapping->Reduce(inputs[i++ % frames], &out);
+    benchmark::DoNotOptimize(out.data());
+  }
+  state.counters["ns_per_input_pixel"] = benchmark::Counter(
+      static_cast<double>(w) * h, benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
+}
+BENCHMARK(BM_Reduce)
+    ->Args({320, 240, 1})
+    ->Args({640, 480, 1})
+    ->Args({640, 480, 64})
+    ->ArgNames({"w", "h", "frames"})
+    ->Unit(benchmark::kMicrosecond);
 
 // Training time (wall clock) on `frames` frames with 1 or 2 worker threads.
 void BM_Train(benchmark::State& state) {
