@@ -50,8 +50,10 @@ for stage in $stages; do
       # the tests as subprocesses, have it too), ahead of libabsl, and built with -fsanitize=thread
       # so that ignore_noninstrumented_modules below does not skip it.
       mkdir -p build-tsan
+      # It uses absl::Condition itself, so it links libabsl_synchronization (which it also interposes:
+      # it comes first on every link line, and finds the real functions with dlsym(RTLD_NEXT)).
       clang++ -std=c++17 -O1 -fsanitize=thread -shared -fPIC -o build-tsan/libtsan_absl_sync.so \
-        tests/sanitizers/tsan_absl_sync.cc -ldl
+        tests/sanitizers/tsan_absl_sync.cc -labsl_synchronization -ldl
       # Full debug information: inlined gRPC frames then carry their qualified names, which the
       # suppressions match.
       configure build-tsan "-fsanitize=thread -fno-omit-frame-pointer" \
