@@ -20,6 +20,12 @@ double RankedSmallest(double* v, int n, int rank) {
 Window RefineWindow(const DepthImage& f, const Window& w, const WindowRefinementOptions& o) {
   if (!o.enabled || w.empty()) return w;
   const int cols = static_cast<int>(f.cols()), rows = static_cast<int>(f.rows());
+  // A window far outside the picture (or not finite) is left as it is, before any of its
+  // coordinates is converted to int.
+  constexpr double kFar = 1e6;
+  for (const double v : {w.x0, w.y0, w.x1, w.y1}) {
+    if (!(std::abs(v) < kFar)) return w;
+  }
   const int cx = static_cast<int>(std::floor(w.center_x()));
   if (cx < 0 || cx >= cols) return w;
   const std::optional<float> surface = SurfaceDepth(f, w);
