@@ -448,8 +448,13 @@ TEST(FaultsTest, AStreamWhoseClientStopsReadingIsCancelledAfterTheStallTimeoutAn
   ASSERT_TRUE(server.ok());
   ASSERT_TRUE((*server)->repository().Publish("m", QuickModel()).ok());
   const LabelledSequence& seq = QuickSequences()[0];
-  auto stub =
-      v1::HeadTracker::NewStub(grpc::CreateChannel((*server)->grpc_address(), grpc::InsecureChannelCredentials()));
+  // A small fixed receive window, so that flow control stops the server's writes after a few
+  // hundred responses (with growing windows the client buffers tens of thousands first).
+  grpc::ChannelArguments args;
+  args.SetInt(GRPC_ARG_HTTP2_BDP_PROBE, 0);
+  args.SetInt(GRPC_ARG_HTTP2_STREAM_LOOKAHEAD_BYTES, 65535);
+  auto stub = v1::HeadTracker::NewStub(
+      grpc::CreateCustomChannel((*server)->grpc_address(), grpc::InsecureChannelCredentials(), args));
   // A client that sends frames and never reads: once flow control stops the server's writes, the
   // server's response waits, and after the stall timeout the server cancels the stream.
   grpc::ClientContext context;
@@ -469,8 +474,10 @@ TEST(FaultsTest, AStreamWhoseClientStopsReadingIsCancelledAfterTheStallTimeoutAn
   auto stalled = [&] {
     return absl::StrContains((*server)->metrics().Serialize(), "\nheadtrack_stalled_streams_total 1\n");
   };
-  ASSERT_TRUE(WaitFor(stalled, kTimeout)) << (*server)->metrics().Serialize();
+  const bool was_stalled = WaitFor(stalled, kTimeout);
+  if (!was_stalled) context.TryCancel();  // so that the writer ends either way
   writer.join();
+  ASSERT_TRUE(was_stalled) << (*server)->metrics().Serialize();
   // The responses that did arrive before the cancellation (Finish() needs them read).
   int answered = 0;
   v1::TrackResponse response;
