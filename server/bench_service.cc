@@ -1,15 +1,17 @@
 #include "server/bench_service.h"
 
 #include "absl/synchronization/mutex.h"
+#include "server/ordered_reactor.h"
 
 namespace headtrack::server {
 namespace {
 
-class EchoReactor : public grpc::ServerBidiReactor<v1::EchoMessage, v1::EchoMessage> {
+class EchoReactor : public OrderedBidiReactor<v1::EchoMessage, v1::EchoMessage> {
  public:
   explicit EchoReactor(Metrics* metrics) : metrics_(metrics) { StartRead(&read_buf_); }
 
   void OnReadDone(bool ok) override {
+    ReadCompleted();
     bool start_write = false, start_read = false, finish = false;
     {
       absl::MutexLock lock(&mu_);
@@ -30,6 +32,7 @@ class EchoReactor : public grpc::ServerBidiReactor<v1::EchoMessage, v1::EchoMess
   }
 
   void OnWriteDone(bool ok) override {
+    WriteCompleted();
     bool start_write = false, start_read = false, finish = false;
     {
       absl::MutexLock lock(&mu_);
@@ -50,7 +53,10 @@ class EchoReactor : public grpc::ServerBidiReactor<v1::EchoMessage, v1::EchoMess
     if (finish) Done(ok ? grpc::Status::OK : grpc::Status(grpc::StatusCode::CANCELLED, "the client went away"));
   }
 
-  void OnDone() override { delete this; }
+  void OnDone() override {
+    AllCompleted();
+    delete this;
+  }
 
  private:
   void Done(const grpc::Status& status) {

@@ -55,6 +55,7 @@ bool TrackReactor::ShouldFinishLocked() {
 }
 
 void TrackReactor::OnReadDone(bool ok) {
+  ReadCompleted();
   if (!ok) {
     bool finish;
     {
@@ -114,6 +115,7 @@ void TrackReactor::OnReadDone(bool ok) {
 }
 
 void TrackReactor::OnWriteDone(bool ok) {
+  WriteCompleted();
   bool start_write = false, start_read = false, finish = false;
   grpc::Status status = grpc::Status::OK;
   {
@@ -173,6 +175,7 @@ void TrackReactor::EndIfStalled(absl::Time now, absl::Duration limit) {
 }
 
 void TrackReactor::OnDone() {
+  AllCompleted();
   if (registered_) drain_->Remove(this);
   if (holds_slot_) streams_->Release();
   if (metrics_ != nullptr) metrics_->StreamEnded();

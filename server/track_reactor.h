@@ -21,12 +21,13 @@
 #include "server/drain_registry.h"
 #include "server/metrics.h"
 #include "server/model_repository.h"
+#include "server/ordered_reactor.h"
 #include "server/stream_limiter.h"
 #include "server/track_session.h"
 
 namespace headtrack::server {
 
-class TrackReactor : public grpc::ServerBidiReactor<v1::TrackRequest, v1::TrackResponse>, public Drainable {
+class TrackReactor : public OrderedBidiReactor<v1::TrackRequest, v1::TrackResponse>, public Drainable {
  public:
   // Responses waiting for the write in flight; reading pauses while this many are queued.
   static constexpr size_t kMaxQueuedResponses = 4;

@@ -44,6 +44,7 @@ void TrainReactor::FinishEarly(const grpc::Status& status) {
 }
 
 void TrainReactor::OnReadDone(bool ok) {
+  ReadCompleted();
   if (!ok) {
     // The client half-closed (or went away): train on what arrived.
     if (!have_config_) {
@@ -178,6 +179,7 @@ void TrainReactor::Do(Next next) {
 }
 
 void TrainReactor::OnWriteDone(bool ok) {
+  WriteCompleted();
   Next next;
   {
     absl::MutexLock lock(&mu_);
@@ -196,6 +198,7 @@ void TrainReactor::OnCancel() { job_->cancel = true; }
 void TrainReactor::BeginDrain() { job_->cancel = true; }
 
 void TrainReactor::OnDone() {
+  AllCompleted();
   if (registered_) drain_->Remove(this);
   if (holds_slot_) streams_->Release();
   delete this;

@@ -18,12 +18,13 @@
 #include "proto/headtrack.pb.h"
 #include "server/drain_registry.h"
 #include "server/metrics.h"
+#include "server/ordered_reactor.h"
 #include "server/stream_limiter.h"
 #include "server/training_runner.h"
 
 namespace headtrack::server {
 
-class TrainReactor : public grpc::ServerBidiReactor<v1::TrainRequest, v1::TrainResponse>, public Drainable {
+class TrainReactor : public OrderedBidiReactor<v1::TrainRequest, v1::TrainResponse>, public Drainable {
  public:
   // `streams` (nullable): the slots of open Train streams; a stream that gets none ends at once.
   TrainReactor(TrainingRunner* runner, Metrics* metrics, DrainRegistry* drain, int64_t max_upload_bytes,
