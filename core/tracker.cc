@@ -37,6 +37,9 @@ absl::Status TrackerOptions::Validate() const {
     return absl::InvalidArgumentError("min_foreground_fraction must be in [0, 1)");
   }
   if (!(lost_correlation > 0)) return absl::InvalidArgumentError("lost_correlation must be positive");
+  if (!(acquire_correlation > 0 && acquire_correlation <= lost_correlation)) {
+    return absl::InvalidArgumentError("acquire_correlation must be in (0, lost_correlation]");
+  }
   if (!(no_head_margin >= 0)) return absl::InvalidArgumentError("no_head_margin must be >= 0");
   return absl::OkStatus();
 }
@@ -232,8 +235,9 @@ absl::StatusOr<TrackResult> Tracker::TrackFrame(const DepthImage& frame, const I
     roll += w * r.orientation.roll_deg;
   }
 
-  if (best_c > options_.lost_correlation) {
-    finish_lost(TrackStatus::kLost, 0.5 * options_.lost_correlation / best_c);
+  const double limit = was_tracking_ ? options_.lost_correlation : options_.acquire_correlation;
+  if (best_c > limit) {
+    finish_lost(TrackStatus::kLost, 0.5 * limit / best_c);
     stamp(t2, t3, t3, t4);
     if (detail) {
       for (int i = 0; i < count; ++i) {

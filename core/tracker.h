@@ -56,6 +56,13 @@ struct TrackerOptions {
   double min_foreground_fraction = 0.02;
   // When even the best candidate's C exceeds this, the head is reported lost.
   double lost_correlation = 0.5;
+  // Starting a track (the first frame, or after a loss) needs the best C at or below this, which is
+  // stricter than lost_correlation: hysteresis, so that clutter or a headless torso that
+  // resembles a head only loosely is not picked up while a real head, once found, keeps its track.
+  // (Choice: 0.3 against 0.5, i.e. none, on the paper experiment: no-head frames given a window
+  // 24.2 -> 14.1 % seen (seeds 2, 3: 7.0 -> 7.0, 18.3 -> 16.7 %), at a cost of 0.1 to 0.7 points of
+  // success at IoU >= 0.7 and 0.5; the median recovery stayed at 2.0 frames.)
+  double acquire_correlation = 0.3;
   // A "no head" representative nearer than this factor times the best head representative's D
   // (both without the window term) reports the head lost.
   double no_head_margin = 1.0;

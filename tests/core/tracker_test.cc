@@ -103,6 +103,7 @@ TrackerOptions HandOptions(InterpolationMode mode = InterpolationMode::kFull) {
   o.depth_scaling = false;
   o.min_foreground_fraction = 0.02;
   o.lost_correlation = 0.6;
+  o.acquire_correlation = 0.6;
   o.no_head_margin = 1.0;
   o.use_previous_window = true;
   o.smoothing = false;
@@ -325,6 +326,43 @@ TEST(Tracker, ReportsLostWhenTheCandidatesCorrelateBadly) {
   EXPECT_NEAR(r->confidence, 0.2, 1e-6);
   ASSERT_EQ(detail.candidates.size(), 1u);
   EXPECT_NEAR(detail.candidates[0].correlation, 1.5, 1e-6);
+}
+
+TEST(Tracker, StartingATrackNeedsTheStricterAcquireCorrelationButAStartedTrackKeepsTheLostOne) {
+  // The best candidate's C is 1/11 (see above): between an acquire limit of 0.05 and the lost limit of 0.6.
+  TrackerOptions o = HandOptions(InterpolationMode::kFull);
+  o.acquire_correlation = 0.05;
+  ASSERT_TRUE(o.Validate().ok());
+  Tracker fresh(ThreeCandidateModel(), o);
+  TrackDetail detail;
+  auto r = fresh.Track(BlockFrame(), kK, 0, &detail);
+  ASSERT_TRUE(r.ok()) << r.status();
+  EXPECT_EQ(r->status, TrackStatus::kLost);
+  EXPECT_NEAR(detail.best_correlation, 1.0 / 11, 1e-6);
+  // Confidence 0.5 * acquire_correlation / C = 0.5 * 0.05 * 11 = 0.275.
+  EXPECT_NEAR(r->confidence, 0.275, 1e-6);
+
+  // The same frame with a track already running (the window a previous frame found) keeps it.
+  Tracker running(ThreeCandidateModel(), o);
+  running.SetPreviousWindow(Window{3, 3, 11, 11}, kK, static_cast<int>(BlockFrame().cols()),
+                            static_cast<int>(BlockFrame().rows()));
+  auto kept = running.Track(BlockFrame(), kK, 0, &detail);
+  ASSERT_TRUE(kept.ok()) << kept.status();
+  EXPECT_EQ(kept->status, TrackStatus::kTracking);
+  // And the following frame, tracked, no longer needs the acquire limit.
+  auto next = running.Track(BlockFrame(), kK);
+  ASSERT_TRUE(next.ok());
+  EXPECT_EQ(next->status, TrackStatus::kTracking);
+}
+
+TEST(TrackerOptions, RejectAnAcquireCorrelationLooserThanTheLostOne) {
+  TrackerOptions o;
+  o.acquire_correlation = o.lost_correlation * 2;
+  EXPECT_EQ(o.Validate().code(), absl::StatusCode::kInvalidArgument);
+  o.acquire_correlation = 0;
+  EXPECT_EQ(o.Validate().code(), absl::StatusCode::kInvalidArgument);
+  o.acquire_correlation = o.lost_correlation;
+  EXPECT_TRUE(o.Validate().ok());
 }
 
 TEST(Tracker, ANearerNoHeadRepresentativeReportsLost) {
