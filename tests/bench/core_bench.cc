@@ -241,6 +241,51 @@ void BM_TrackInput(benchmark::State& state) {
 }
 BENCHMARK(BM_TrackInput)->Args({64, 64})->Args({320, 240})->Args({640, 480})->ArgNames({"w", "h"})->Unit(benchmark::kMicrosecond);
 
+// End to end as a camera or the service delivers a frame: 16-bit millimetres (what the sequence
+// files and the RAW_UINT16 and PNG16 encodings carry), converted to float metres exactly as
+// SequenceReader and the server's decoder do, then tracked. BM_TrackInput instead hands the tracker
+// float frames that were rendered long before, so each one comes from memory with cold TLB
+// entries (hundreds of megabytes of them); here only the 16-bit frame, half the bytes, does, and
+// the float frame the tracker reads was just written.
+void BM_TrackInputFromMillimetres(benchmark::State& state) {
+  const int w = static_cast<int>(state.range(0)), h = static_cast<int>(state.range(1));
+  const std::vector<LabelledSequence>& movies = HeldOutSequences(w, h, w > 64 ? 300 : int64_t{1} << 40);
+  std::vector<std::vector<DepthImage16>> raw(movies.size());
+  for (size_t m = 0; m < movies.size(); ++m) {
+    for (const DepthImage& f : movies[m].frames) {
+      // Quantized like SequenceWriter: invalid -> 0, millimetres rounded, clamped to 65535.
+      DepthImage16 q(f.rows(), f.cols());
+      for (Eigen::Index i = 0; i < f.size(); ++i) {
+        const float d = f.data()[i];
+        q.data()[i] = d > 0 && std::isfinite(d) ? static_cast<uint16_t>(std::min(std::lround(d * 1000.0), 65535L)) : 0;
+      }
+      raw[m].push_back(std::move(q));
+    }
+  }
+  Tracker tracker(ModelWith(kPaperRepresentatives));
+  TrackDetail detail;
+  size_t movie = 0, frame = 0;
+  double reduce_us = 0;
+  for (auto _ : state) {
+    if (frame == raw[movie].size()) {
+      frame = 0;
+      movie = (movie + 1) % raw.size();
+      tracker.Reset();
+    }
+    const DepthImage metres(raw[movie][frame++].cast<float>() * 0.001f);
+    auto r = tracker.Track(metres, movies[movie].info.intrinsics, 0, &detail);
+    benchmark::DoNotOptimize(r);
+    reduce_us += detail.times.reduce_us;
+  }
+  state.counters["reduce_us"] = benchmark::Counter(reduce_us, benchmark::Counter::kAvgIterations);
+}
+BENCHMARK(BM_TrackInputFromMillimetres)
+    ->Args({64, 64})
+    ->Args({320, 240})
+    ->Args({640, 480})
+    ->ArgNames({"w", "h"})
+    ->Unit(benchmark::kMicrosecond);
+
 // Reduce alone, from a w x h input to the 64x64 working camera with the same field of view, on
 // synthetic frames (a near person-sized blob, a far wall, an invalid band). `frames` distinct
 // frames are cycled: 1 keeps the frame in cache, as when it was just decoded; 64 frames of
