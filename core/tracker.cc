@@ -248,6 +248,14 @@ absl::StatusOr<TrackResult> Tracker::TrackFrame(const DepthImage& frame, const I
     return result;
   }
 
+  if (options_.require_head_silhouette) {
+    const SilhouetteRows sil = CountSilhouetteRows(work_, win, options_.refinement);
+    if (sil.head_wide == 0 && sil.wider > 0) {
+      finish_lost(TrackStatus::kLost, 0.0);
+      stamp(t2, t3, t3, t4);
+      return result;
+    }
+  }
   win = RefineWindow(work_, win, options_.refinement);
 
   // 3D centre: surface depth in the window plus the learned offset, back-projected.

@@ -79,6 +79,14 @@ struct TrackerOptions {
   // default, refinement.enabled = false keeps the interpolated window). Applied in every
   // interpolation mode, before the 3D centre, smoothing and the next frame's window term.
   WindowRefinementOptions refinement;
+  // Report the head lost when the run of head pixels through the window's centre column is wider
+  // than a head (refinement.max_run_widths window widths) on every one of the window's upper rows
+  // that has one (CountSilhouetteRows): what the window found is the top of something wide, such
+  // as a board or a chair back hiding the head, or shoulders whose head is out of the picture.
+  // (Choice: on the paper experiment, no-head frames given a window went from 14.1 to 7.1 % seen
+  // and 3.8 to 0 % unseen, seeds 2 and 3: 7.0 to 7.0 and 16.7 to 11.7 % seen; success at
+  // IoU >= 0.7 and 0.5 moved by -0.2 to +0.2 points.)
+  bool require_head_silhouette = true;
   // One-euro smoothing of the window and 3D centre; reset on re-acquisition.
   bool smoothing = false;
   OneEuroOptions smoothing_options;

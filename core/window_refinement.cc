@@ -17,6 +17,36 @@ double RankedSmallest(double* v, int n, int rank) {
 
 }  // namespace
 
+SilhouetteRows CountSilhouetteRows(const DepthImage& f, const Window& w, const WindowRefinementOptions& o) {
+  SilhouetteRows out;
+  if (w.empty()) return out;
+  const int cols = static_cast<int>(f.cols()), rows = static_cast<int>(f.rows());
+  constexpr double kFar = 1e6;
+  for (const double v : {w.x0, w.y0, w.x1, w.y1}) {
+    if (!(std::abs(v) < kFar)) return out;
+  }
+  const int cx = static_cast<int>(std::floor(w.center_x()));
+  if (cx < 0 || cx >= cols) return out;
+  const std::optional<float> surface = SurfaceDepth(f, w);
+  if (!surface) return out;
+  const float near = *surface - static_cast<float>(o.depth_band_m);
+  const float far = *surface + static_cast<float>(o.depth_band_m);
+  auto head = [&](int r, int c) {
+    const float d = f(r, c);
+    return d > 0.f && d >= near && d <= far;
+  };
+  const int r0 = std::max(0, static_cast<int>(std::floor(w.y0)));
+  const int r1 = std::min(rows, static_cast<int>(std::ceil(w.y0 + o.side_rows_fraction * w.height())));
+  for (int r = r0; r < r1; ++r) {
+    if (!head(r, cx)) continue;
+    int a = cx, b = cx;
+    while (a > 0 && head(r, a - 1)) --a;
+    while (b + 1 < cols && head(r, b + 1)) ++b;
+    ++(b + 1 - a > o.max_run_widths * w.width() ? out.wider : out.head_wide);
+  }
+  return out;
+}
+
 Window RefineWindow(const DepthImage& f, const Window& w, const WindowRefinementOptions& o) {
   if (!o.enabled || w.empty()) return w;
   const int cols = static_cast<int>(f.cols()), rows = static_cast<int>(f.rows());

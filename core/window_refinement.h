@@ -51,6 +51,18 @@ struct WindowRefinementOptions {
 // border or lies beyond the allowed movement) stays where it is; the top and bottom always do.
 Window RefineWindow(const DepthImage& foreground, const Window& w, const WindowRefinementOptions& options);
 
+// The rows RefineWindow reads (the window's top `side_rows_fraction`), by what the run of head
+// pixels through the window's centre column looks like there: at most `max_run_widths` window
+// widths wide (a head's), wider (shoulders, a hand beside the head, a board or a chair back in
+// front of the head), or absent. All zero when the window is empty, far outside the picture or
+// holds no foreground. Ignores `enabled`.
+struct SilhouetteRows {
+  int head_wide = 0;
+  int wider = 0;
+};
+SilhouetteRows CountSilhouetteRows(const DepthImage& foreground, const Window& w,
+                                   const WindowRefinementOptions& options);
+
 }  // namespace headtrack
 
 #endif  // HEADTRACK_CORE_WINDOW_REFINEMENT_H_

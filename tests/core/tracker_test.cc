@@ -108,6 +108,7 @@ TrackerOptions HandOptions(InterpolationMode mode = InterpolationMode::kFull) {
   o.use_previous_window = true;
   o.smoothing = false;
   o.refinement.enabled = false;  // the interpolated window itself
+  o.require_head_silhouette = true;
   return o;
 }
 
@@ -353,6 +354,30 @@ TEST(Tracker, StartingATrackNeedsTheStricterAcquireCorrelationButAStartedTrackKe
   auto next = running.Track(BlockFrame(), kK);
   ASSERT_TRUE(next.ok());
   EXPECT_EQ(next->status, TrackStatus::kTracking);
+}
+
+TEST(Tracker, ReportsLostWhenTheWindowSitsOnTopOfSomethingWiderThanAHead) {
+  // The block widened into a band across the whole picture (rows 4..11): every row of the
+  // window's upper part has a run of 16 pixels, twice the window's width of 8.
+  DepthImage band = DepthImage::Zero(kSize, kSize);
+  band.block(4, 0, 8, kSize).setConstant(1.0f);
+  TrackerOptions o = HandOptions(InterpolationMode::kFull);
+  o.require_head_silhouette = false;
+  Tracker without_check(ThreeCandidateModel(), o);
+  auto tracked = without_check.Track(band, kK);
+  ASSERT_TRUE(tracked.ok()) << tracked.status();
+  ASSERT_EQ(tracked->status, TrackStatus::kTracking);  // without the check, the band gets a head
+
+  o.require_head_silhouette = true;
+  Tracker with_check(ThreeCandidateModel(), o);
+  auto r = with_check.Track(band, kK);
+  ASSERT_TRUE(r.ok());
+  EXPECT_EQ(r->status, TrackStatus::kLost);
+  EXPECT_EQ(r->confidence, 0.0);
+  // The block itself, as wide as the window, is a head.
+  auto block = with_check.Track(BlockFrame(), kK);
+  ASSERT_TRUE(block.ok());
+  EXPECT_EQ(block->status, TrackStatus::kTracking);
 }
 
 TEST(TrackerOptions, RejectAnAcquireCorrelationLooserThanTheLostOne) {

@@ -94,5 +94,32 @@ TEST(WindowRefinement, DisabledOrWithoutForegroundReturnsTheWindowUnchanged) {
   ExpectWindow(RefineWindow(DepthImage::Zero(32, 32), in, WindowRefinementOptions{}), 11.5, 6.0, 18.5, 18.0);
 }
 
+TEST(SilhouetteRows, CountsTheHeadWideRowsOfAHeadOnABody) {
+  // Window 10..20 x 6..18: its upper 0.6 are rows 6..13 (ceil(6 + 7.2) = 14), each with the
+  // head's run of 10 columns, at most 1.7 * 10 wide.
+  const SilhouetteRows rows = CountSilhouetteRows(HeadAndBody(), Window{10, 6, 20, 18}, WindowRefinementOptions{});
+  EXPECT_EQ(rows.head_wide, 8);
+  EXPECT_EQ(rows.wider, 0);
+}
+
+TEST(SilhouetteRows, CountsTheRowsOfABoardWiderThanTheWindowAsWider) {
+  // A board at 1.0 m across columns 2..29 (28 wide) on rows 6..31, hiding the head: with the same
+  // window every upper row's run is 28 > 17 columns.
+  DepthImage board = DepthImage::Zero(32, 32);
+  board.block(6, 2, 26, 28).setConstant(1.0f);
+  const SilhouetteRows rows = CountSilhouetteRows(board, Window{10, 6, 20, 18}, WindowRefinementOptions{});
+  EXPECT_EQ(rows.head_wide, 0);
+  EXPECT_EQ(rows.wider, 8);
+}
+
+TEST(SilhouetteRows, AreZeroWithoutForegroundOrForAWindowOutsideThePicture) {
+  const SilhouetteRows none = CountSilhouetteRows(DepthImage::Zero(32, 32), Window{10, 6, 20, 18}, WindowRefinementOptions{});
+  EXPECT_EQ(none.head_wide + none.wider, 0);
+  const SilhouetteRows far = CountSilhouetteRows(HeadAndBody(), Window{1e7, 6, 2e7, 18}, WindowRefinementOptions{});
+  EXPECT_EQ(far.head_wide + far.wider, 0);
+  const SilhouetteRows beside = CountSilhouetteRows(HeadAndBody(), Window{40, 6, 50, 18}, WindowRefinementOptions{});
+  EXPECT_EQ(beside.head_wide + beside.wider, 0);
+}
+
 }  // namespace
 }  // namespace headtrack

@@ -2,13 +2,18 @@
 // against several comma-separated targets, and counts how often each frame was answered.
 //
 //   client_streams TARGETS [--streams N] [--frames N] [--interval-ms N] [--mark-after N]
+//                          [--pause-after K]
 //
-// Prints "midway answered=N" once N frames are answered (--mark-after), then one summary line:
+// Prints "midway answered=N" once N frames are answered (--mark-after). With --pause-after, every
+// stream stops before sending its frame K (its stream stays open) and "midway answered=N
+// paused=S" is printed once all of them have; they go on when the process gets SIGUSR1, so that
+// a test can act while every stream is certainly open and unfinished. Then one summary line:
 //   streams=.. expected=.. answered_once=.. duplicates=.. missing=.. frame_errors=.. reconnects=..
 // Exit 0 only when every frame was answered exactly once without an error (a frame the library
 // could not deliver comes back as a local UNAVAILABLE error and counts under frame_errors).
 #include <atomic>
 #include <chrono>
+#include <csignal>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -48,19 +53,30 @@ struct Result {
 };
 
 std::atomic<int64_t> g_answered{0};
+std::atomic<int64_t> g_paused{0};     // streams waiting at --pause-after, or that ended before it
+volatile std::sig_atomic_t g_resume = 0;  // set by SIGUSR1
 
-Result RunStream(headtrack::client::Client* client, int64_t frames, int64_t interval_ms) {
+void OnResume(int) { g_resume = 1; }
+
+Result RunStream(headtrack::client::Client* client, int64_t frames, int64_t interval_ms, int64_t pause_after) {
   Result result;
   auto stream = client->OpenTrackStream(Config());
   if (!stream.ok()) {
     result.failed = true;
     result.why = stream.status().ToString();
     result.missing = frames;
+    g_paused.fetch_add(1);
     return result;
   }
   std::vector<int> answers(frames, 0);
   std::thread sender([&] {
+    bool counted = false;
     for (int64_t id = 0; id < frames; ++id) {
+      if (id == pause_after) {
+        g_paused.fetch_add(1);
+        counted = true;
+        while (g_resume == 0) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+      }
       headtrack::v1::Frame frame;
       frame.set_frame_id(id);
       frame.set_capture_time_us(id * 33333);
@@ -71,6 +87,7 @@ Result RunStream(headtrack::client::Client* client, int64_t frames, int64_t inte
       }
       if (interval_ms > 0) std::this_thread::sleep_for(std::chrono::milliseconds(interval_ms));
     }
+    if (pause_after >= 0 && !counted) g_paused.fetch_add(1);  // ended (or failed) before the pause
     if (absl::Status s = (*stream)->Close(); !s.ok() && result.why.empty()) result.why = "close: " + s.ToString();
   });
   while (true) {
@@ -99,10 +116,13 @@ Result RunStream(headtrack::client::Client* client, int64_t frames, int64_t inte
 
 int main(int argc, char** argv) {
   if (argc < 2) {
-    std::fprintf(stderr, "usage: client_streams TARGETS [--streams N] [--frames N] [--interval-ms N] [--mark-after N]\n");
+    std::fprintf(stderr,
+                 "usage: client_streams TARGETS [--streams N] [--frames N] [--interval-ms N] [--mark-after N] "
+                 "[--pause-after K]\n");
     return 2;
   }
-  std::map<std::string, int64_t> flags = {{"streams", 30}, {"frames", 40}, {"interval-ms", 0}, {"mark-after", -1}};
+  std::map<std::string, int64_t> flags = {
+      {"streams", 30}, {"frames", 40}, {"interval-ms", 0}, {"mark-after", -1}, {"pause-after", -1}};
   for (int i = 2; i + 1 < argc; i += 2) {
     const std::string name = std::string(argv[i]).substr(2);
     if (flags.count(name) == 0) {
@@ -111,7 +131,8 @@ int main(int argc, char** argv) {
     }
     flags[name] = std::strtoll(argv[i + 1], nullptr, 10);
   }
-  const int64_t streams = flags["streams"], frames = flags["frames"];
+  const int64_t streams = flags["streams"], frames = flags["frames"], pause_after = flags["pause-after"];
+  std::signal(SIGUSR1, OnResume);
 
   headtrack::client::ClientOptions options;
   options.max_frames_in_flight = 4;
@@ -127,12 +148,18 @@ int main(int argc, char** argv) {
   std::vector<Result> results(streams);
   std::vector<std::thread> threads;
   for (int64_t i = 0; i < streams; ++i) {
-    threads.emplace_back([&, i] { results[i] = RunStream(client->get(), frames, flags["interval-ms"]); });
+    threads.emplace_back([&, i] { results[i] = RunStream(client->get(), frames, flags["interval-ms"], pause_after); });
   }
   std::atomic<bool> done{false};
   std::thread marker([&] {
-    while (flags["mark-after"] >= 0 && !done.load()) {
-      if (g_answered.load() >= flags["mark-after"]) {
+    while ((flags["mark-after"] >= 0 || pause_after >= 0) && !done.load()) {
+      if (pause_after >= 0 && g_paused.load() == streams) {
+        std::printf("midway answered=%lld paused=%lld\n", static_cast<long long>(g_answered.load()),
+                    static_cast<long long>(streams));
+        std::fflush(stdout);
+        return;
+      }
+      if (pause_after < 0 && g_answered.load() >= flags["mark-after"]) {
         std::printf("midway answered=%lld\n", static_cast<long long>(g_answered.load()));
         std::fflush(stdout);
         return;

@@ -7,7 +7,9 @@
 #           a version that every replica serves within the poll interval.
 #   drain   DrainingAReplicaMovesItsStreamsAndAnswersEveryFrameOnce: SIGTERM to one replica in the
 #           middle of 30 client-library streams; its streams re-open on the others (the library's
-#           reconnection) and every frame is answered exactly once.
+#           reconnection) and every frame is answered exactly once. The streams hold before their
+#           frame 70 until the SIGTERM has been sent, so every one is open and unfinished then
+#           (without the hold, a loaded machine could let them all finish first).
 SRC="${HEADTRACK_SOURCE_DIR:?}"
 BIN="${HEADTRACK_BIN_DIR:?}"
 MODE="${1:?usage: replicas_test.sh spread|model|drain}"
@@ -102,16 +104,17 @@ case "$MODE" in
     STREAMS=30 FRAMES=200
     expected=$((STREAMS * FRAMES))
     "$BIN/deploy_client_streams" "$TARGETS" --streams $STREAMS --frames $FRAMES --interval-ms 10 \
-      --mark-after $((expected / 3)) >"$WORK/stream.out" 2>"$WORK/stream.err" &
+      --pause-after 70 >"$WORK/stream.out" 2>"$WORK/stream.err" &
     probe=$!
     STARTED_PIDS+=("$probe")
-    wait_for 120 "a third of the frames answered" grep -q '^midway' "$WORK/stream.out"
+    wait_for 120 "every stream holding before its frame 70" grep -q '^midway' "$WORK/stream.out"
     before_active="$(per_replica headtrack_active_streams)"
     before_frames="$(per_replica headtrack_frames_total)"
     echo "at SIGTERM: active streams $before_active; frames so far $before_frames"
     r2_active="$(sed -n 's/.*r2=\([0-9]*\).*/\1/p' <<<"$before_active")"
     [ "${r2_active:-0}" -ge 1 ] || fail "r2 had no open stream to drain"
     kill -TERM "$r2_PID"
+    kill -USR1 "$probe"  # the streams go on while r2 drains
     deadline=$((SECONDS + 30))
     while kill -0 "$r2_PID" 2>/dev/null; do
       [ "$SECONDS" -ge "$deadline" ] && fail "r2 did not stop within 30 s of SIGTERM"
