@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <optional>
 
 #include "core/head_position.h"
 
@@ -15,76 +16,82 @@ double RankedSmallest(double* v, int n, int rank) {
   return v[k];
 }
 
+// The runs of head pixels through a window's centre column, on the rows both functions below read
+// (the window's top `side_rows_fraction`). Head pixels: foreground within `depth_band_m` of the
+// window's surface depth.
+class CentreRuns {
+ public:
+  // False when there is nothing to read: the window is empty, far outside the picture or not
+  // finite (checked before any coordinate is converted to int), its centre column lies outside the
+  // picture, or it holds no foreground.
+  bool Init(const DepthImage& f, const Window& w, const WindowRefinementOptions& o) {
+    if (w.empty()) return false;
+    constexpr double kFar = 1e6;
+    for (const double v : {w.x0, w.y0, w.x1, w.y1}) {
+      if (!(std::abs(v) < kFar)) return false;
+    }
+    f_ = &f;
+    cols_ = static_cast<int>(f.cols());
+    cx_ = static_cast<int>(std::floor(w.center_x()));
+    if (cx_ < 0 || cx_ >= cols_) return false;
+    const std::optional<float> surface = SurfaceDepth(f, w);
+    if (!surface) return false;
+    near_ = *surface - static_cast<float>(o.depth_band_m);
+    far_ = *surface + static_cast<float>(o.depth_band_m);
+    r0_ = std::max(0, static_cast<int>(std::floor(w.y0)));
+    r1_ = std::min(static_cast<int>(f.rows()), static_cast<int>(std::ceil(w.y0 + o.side_rows_fraction * w.height())));
+    return true;
+  }
+  int first_row() const { return r0_; }
+  int end_row() const { return r1_; }
+  int cols() const { return cols_; }
+  // The run [*a, *b] on row r; false when the centre column's pixel there is no head pixel.
+  bool Run(int r, int* a, int* b) const {
+    if (!Head(r, cx_)) return false;
+    *a = *b = cx_;
+    while (*a > 0 && Head(r, *a - 1)) --*a;
+    while (*b + 1 < cols_ && Head(r, *b + 1)) ++*b;
+    return true;
+  }
+
+ private:
+  bool Head(int r, int c) const {
+    const float d = (*f_)(r, c);
+    return d > 0.f && d >= near_ && d <= far_;
+  }
+  const DepthImage* f_ = nullptr;
+  int cols_ = 0, cx_ = 0, r0_ = 0, r1_ = 0;
+  float near_ = 0.f, far_ = 0.f;
+};
+
 }  // namespace
 
 SilhouetteRows CountSilhouetteRows(const DepthImage& f, const Window& w, const WindowRefinementOptions& o) {
   SilhouetteRows out;
-  if (w.empty()) return out;
-  const int cols = static_cast<int>(f.cols()), rows = static_cast<int>(f.rows());
-  constexpr double kFar = 1e6;
-  for (const double v : {w.x0, w.y0, w.x1, w.y1}) {
-    if (!(std::abs(v) < kFar)) return out;
-  }
-  const int cx = static_cast<int>(std::floor(w.center_x()));
-  if (cx < 0 || cx >= cols) return out;
-  const std::optional<float> surface = SurfaceDepth(f, w);
-  if (!surface) return out;
-  const float near = *surface - static_cast<float>(o.depth_band_m);
-  const float far = *surface + static_cast<float>(o.depth_band_m);
-  auto head = [&](int r, int c) {
-    const float d = f(r, c);
-    return d > 0.f && d >= near && d <= far;
-  };
-  const int r0 = std::max(0, static_cast<int>(std::floor(w.y0)));
-  const int r1 = std::min(rows, static_cast<int>(std::ceil(w.y0 + o.side_rows_fraction * w.height())));
-  for (int r = r0; r < r1; ++r) {
-    if (!head(r, cx)) continue;
-    int a = cx, b = cx;
-    while (a > 0 && head(r, a - 1)) --a;
-    while (b + 1 < cols && head(r, b + 1)) ++b;
+  CentreRuns runs;
+  if (!runs.Init(f, w, o)) return out;
+  for (int r = runs.first_row(), a, b; r < runs.end_row(); ++r) {
+    if (!runs.Run(r, &a, &b)) continue;
     ++(b + 1 - a > o.max_run_widths * w.width() ? out.wider : out.head_wide);
   }
   return out;
 }
 
 Window RefineWindow(const DepthImage& f, const Window& w, const WindowRefinementOptions& o) {
-  if (!o.enabled || w.empty()) return w;
-  const int cols = static_cast<int>(f.cols()), rows = static_cast<int>(f.rows());
-  // A window far outside the picture (or not finite) is left as it is, before any of its
-  // coordinates is converted to int.
-  constexpr double kFar = 1e6;
-  for (const double v : {w.x0, w.y0, w.x1, w.y1}) {
-    if (!(std::abs(v) < kFar)) return w;
-  }
-  const int cx = static_cast<int>(std::floor(w.center_x()));
-  if (cx < 0 || cx >= cols) return w;
-  const std::optional<float> surface = SurfaceDepth(f, w);
-  if (!surface) return w;
-  const float near = *surface - static_cast<float>(o.depth_band_m);
-  const float far = *surface + static_cast<float>(o.depth_band_m);
-  auto head = [&](int r, int c) {
-    const float d = f(r, c);
-    return d > 0.f && d >= near && d <= far;
-  };
-
+  if (!o.enabled) return w;
+  CentreRuns runs;
+  if (!runs.Init(f, w, o)) return w;
   const double width = w.width();
   const double left_lo = w.x0 - o.grow_fraction * width, right_hi = w.x1 + o.grow_fraction * width;
-  const int r0 = std::max(0, static_cast<int>(std::floor(w.y0)));
-  const int r1 = std::min(rows, static_cast<int>(std::ceil(w.y0 + o.side_rows_fraction * w.height())));
   constexpr int kMaxRows = 256;
   double lefts[kMaxRows], rights[kMaxRows];
   int nl = 0, nr = 0;
-  for (int r = r0; r < r1 && r - r0 < kMaxRows; ++r) {
-    // The run of head pixels through the window's centre column.
-    if (!head(r, cx)) continue;
-    int a = cx, b = cx;
-    while (a > 0 && head(r, a - 1)) --a;
-    while (b + 1 < cols && head(r, b + 1)) ++b;
-    if (b + 1 - a > o.max_run_widths * width) continue;
+  for (int r = runs.first_row(), a, b; r < runs.end_row() && r - runs.first_row() < kMaxRows; ++r) {
+    if (!runs.Run(r, &a, &b) || b + 1 - a > o.max_run_widths * width) continue;
     const double left = a - o.edge_margin_px, right = b + 1 + o.edge_margin_px;
     // A run reaching the picture's border ends there, not at the head's edge.
     if (a > 0 && left >= left_lo && left < w.x0) lefts[nl++] = left;
-    if (b + 1 < cols && right <= right_hi && right > w.x1) rights[nr++] = -right;
+    if (b + 1 < runs.cols() && right <= right_hi && right > w.x1) rights[nr++] = -right;
   }
   Window out = w;
   if (nl > 0) out.x0 = RankedSmallest(lefts, nl, o.outlier_rank);
