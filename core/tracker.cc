@@ -235,16 +235,19 @@ absl::StatusOr<TrackResult> Tracker::TrackFrame(const DepthImage& frame, const I
     roll += w * r.orientation.roll_deg;
   }
 
+  // Every frame that got this far reports its weighted candidates, lost or not.
+  auto report_candidates = [&] {
+    if (!detail) return;
+    for (int i = 0; i < count; ++i) {
+      detail->candidates.push_back(Candidate{scored[i].rep, scored[i].d, scored[i].c, scored[i].w,
+                                             mapping_->WorkToInput(scored[i].window)});
+    }
+  };
   const double limit = was_tracking_ ? options_.lost_correlation : options_.acquire_correlation;
   if (best_c > limit) {
     finish_lost(TrackStatus::kLost, 0.5 * limit / best_c);
     stamp(t2, t3, t3, t4);
-    if (detail) {
-      for (int i = 0; i < count; ++i) {
-        detail->candidates.push_back(Candidate{scored[i].rep, scored[i].d, scored[i].c, scored[i].w,
-                                               mapping_->WorkToInput(scored[i].window)});
-      }
-    }
+    report_candidates();
     return result;
   }
 
@@ -253,6 +256,7 @@ absl::StatusOr<TrackResult> Tracker::TrackFrame(const DepthImage& frame, const I
     if (sil.head_wide == 0 && sil.wider > 0) {
       finish_lost(TrackStatus::kLost, 0.0);
       stamp(t2, t3, t3, t4);
+      report_candidates();
       return result;
     }
   }
@@ -289,12 +293,7 @@ absl::StatusOr<TrackResult> Tracker::TrackFrame(const DepthImage& frame, const I
   }
   result.confidence = std::clamp(1.0 - 0.5 * best_c / options_.lost_correlation, 0.0, 1.0);
   stamp(t2, t3, t3, t4);
-  if (detail) {
-    for (int i = 0; i < count; ++i) {
-      detail->candidates.push_back(Candidate{scored[i].rep, scored[i].d, scored[i].c, scored[i].w,
-                                             mapping_->WorkToInput(scored[i].window)});
-    }
-  }
+  report_candidates();
   return result;
 }
 

@@ -370,10 +370,12 @@ TEST(Tracker, ReportsLostWhenTheWindowSitsOnTopOfSomethingWiderThanAHead) {
 
   o.require_head_silhouette = true;
   Tracker with_check(ThreeCandidateModel(), o);
-  auto r = with_check.Track(band, kK);
+  TrackDetail detail;
+  auto r = with_check.Track(band, kK, 0, &detail);
   ASSERT_TRUE(r.ok());
   EXPECT_EQ(r->status, TrackStatus::kLost);
   EXPECT_EQ(r->confidence, 0.0);
+  EXPECT_FALSE(detail.candidates.empty());  // what was considered is still reported
   // The block itself, as wide as the window, is a head.
   auto block = with_check.Track(BlockFrame(), kK);
   ASSERT_TRUE(block.ok());
