@@ -41,6 +41,9 @@ absl::Status TrackerOptions::Validate() const {
     return absl::InvalidArgumentError("acquire_correlation must be in (0, lost_correlation]");
   }
   if (!(no_head_margin >= 0)) return absl::InvalidArgumentError("no_head_margin must be >= 0");
+  if (!(acquire_body_below_heights >= 0 && acquire_body_below_heights <= 16)) {
+    return absl::InvalidArgumentError("acquire_body_below_heights must be in [0, 16]");
+  }
   return absl::OkStatus();
 }
 
@@ -251,9 +254,13 @@ absl::StatusOr<TrackResult> Tracker::TrackFrame(const DepthImage& frame, const I
     return result;
   }
 
-  if (options_.require_head_silhouette) {
+  const bool check_body = !was_tracking_ && options_.acquire_body_below_heights > 0;
+  if (options_.require_head_silhouette || check_body) {
     const SilhouetteRows sil = CountSilhouetteRows(work_, win, options_.refinement);
-    if (sil.head_wide == 0 && sil.wider > 0) {
+    const bool wider_than_a_head = options_.require_head_silhouette && sil.head_wide == 0 && sil.wider > 0;
+    const bool nothing_below =
+        check_body && !sil.reaches_bottom && sil.rows_below < options_.acquire_body_below_heights * win.height();
+    if (wider_than_a_head || nothing_below) {
       finish_lost(TrackStatus::kLost, 0.0);
       stamp(t2, t3, t3, t4);
       report_candidates();

@@ -87,6 +87,14 @@ struct TrackerOptions {
   // and 3.8 to 0 % unseen, seeds 2 and 3: 7.0 to 7.0 and 16.7 to 11.7 % seen; success at
   // IoU >= 0.7 and 0.5 moved by -0.2 to +0.2 points.)
   bool require_head_silhouette = true;
+  // Starting a track (not keeping one) also needs something under the window: foreground in the
+  // window's centre column that continues at least this many window heights below its bottom (a
+  // neck and shoulders), or to the picture's bottom. A round object on a shelf at head height has
+  // nothing below it. 0 turns the check off. (Choice: on the paper experiment, seeds 1, 2 and 3,
+  // no-head frames given a window went from 7.1, 7.0 and 11.7 % to 1.0, 7.0 and 0.0 % seen, success
+  // at IoU >= 0.7 moved by -0.1 to 0.0 points seen and 0.0 to -0.5 unseen; 0.8 missed seed 3's
+  // object, 1.5 lost people whose torso a desk hides, about 1.2 window heights of it visible.)
+  double acquire_body_below_heights = 1.0;
   // One-euro smoothing of the window and 3D centre; reset on re-acquisition.
   bool smoothing = false;
   OneEuroOptions smoothing_options;

@@ -45,6 +45,21 @@ class CentreRuns {
   int first_row() const { return r0_; }
   int end_row() const { return r1_; }
   int cols() const { return cols_; }
+  // The foreground (at any depth) in the centre column below row y1, contiguous with the last
+  // foreground pixel of the read rows or below them, down to row y1: how many rows it continues
+  // past y1, and whether it reaches the picture's bottom.
+  void BelowWindow(double y1, int* rows_below, bool* reaches_bottom) const {
+    const int rows = static_cast<int>(f_->rows());
+    const int last = std::clamp(static_cast<int>(std::ceil(y1)) - 1, -1, rows - 1);
+    *rows_below = 0;
+    *reaches_bottom = false;
+    int r = last;
+    while (r >= r0_ && !((*f_)(r, cx_) > 0.f)) --r;
+    if (r < r0_ || r < 0) return;
+    while (r + 1 < rows && (*f_)(r + 1, cx_) > 0.f) ++r;
+    *rows_below = std::max(0, r - last);
+    *reaches_bottom = r + 1 == rows;
+  }
   // The run [*a, *b] on row r; false when the centre column's pixel there is no head pixel.
   bool Run(int r, int* a, int* b) const {
     if (!Head(r, cx_)) return false;
@@ -74,6 +89,7 @@ SilhouetteRows CountSilhouetteRows(const DepthImage& f, const Window& w, const W
     if (!runs.Run(r, &a, &b)) continue;
     ++(b + 1 - a > o.max_run_widths * w.width() ? out.wider : out.head_wide);
   }
+  runs.BelowWindow(w.y1, &out.rows_below, &out.reaches_bottom);
   return out;
 }
 

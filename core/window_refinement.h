@@ -56,9 +56,15 @@ Window RefineWindow(const DepthImage& foreground, const Window& w, const WindowR
 // widths wide (a head's), wider (shoulders, a hand beside the head, a board or a chair back in
 // front of the head), or absent. All zero when the window is empty, far outside the picture or
 // holds no foreground. Ignores `enabled`.
+// Also what lies under the window (the neck and shoulders of a person): how many rows the
+// foreground (at any depth) in the centre column continues below the window's bottom, counted from
+// the run that holds the column's lowest foreground pixel between the window's top and bottom,
+// and whether it reaches the picture's bottom row.
 struct SilhouetteRows {
   int head_wide = 0;
   int wider = 0;
+  int rows_below = 0;
+  bool reaches_bottom = false;
 };
 SilhouetteRows CountSilhouetteRows(const DepthImage& foreground, const Window& w,
                                    const WindowRefinementOptions& options);

@@ -21,24 +21,26 @@ that carry weight thin (cyan), the interpolated window thick (red), and the labe
 flags:
   --frames N      how many frames to show, evenly spaced (default 24)
   --first F       first frame to consider (default 0)
+  --last L        last frame to consider (default: the sequence's last)
   --scale S       pixels per working pixel (default 4)
   --smoothing, --mode M   as for `headtrack track`)";
 
 int RunRender(const std::vector<std::string>& args) {
   FlagParser flags;
-  flags.Value("model").Value("out").Value("frames").Value("first").Value("scale").Value("mode").Bool("smoothing");
+  flags.Value("model").Value("out").Value("frames").Value("first").Value("last").Value("scale").Value("mode").Bool("smoothing");
   if (auto s = flags.Parse(args); !s.ok()) return Usage("render", std::string(s.message()), kUsage);
   if (!flags.Has("model") || !flags.Has("out")) return Usage("render", "--model and --out are required", kUsage);
   if (flags.positionals().size() != 1) return Usage("render", "give exactly one SEQ_DIR", kUsage);
   auto count = flags.GetInt("frames", 24);
   auto first = flags.GetInt("first", 0);
+  auto last = flags.GetInt("last", -1);
   auto scale = flags.GetInt("scale", 4);
   auto options = TrackerOptionsFromFlags(flags);
-  for (const absl::Status& s : {count.status(), first.status(), scale.status(), options.status()}) {
+  for (const absl::Status& s : {count.status(), first.status(), last.status(), scale.status(), options.status()}) {
     if (!s.ok()) return Usage("render", std::string(s.message()), kUsage);
   }
-  if (*count < 1 || *scale < 1 || *scale > 16 || *first < 0) {
-    return Usage("render", "--frames and --scale must be positive (scale at most 16)", kUsage);
+  if (*count < 1 || *scale < 1 || *scale > 16 || *first < 0 || (flags.Has("last") && *last < *first)) {
+    return Usage("render", "--frames and --scale must be positive (scale at most 16), --last at least --first", kUsage);
   }
   auto model = Model::Load(flags.Get("model"));
   if (!model.ok()) return Fail("render", model.status());
@@ -47,6 +49,7 @@ int RunRender(const std::vector<std::string>& args) {
   MontageOptions mo;
   mo.frames = *count;
   mo.first = *first;
+  mo.last = *last;
   mo.scale = *scale;
   auto picture = TrackMontage(*model, *seq, *options, mo);
   if (!picture.ok()) return Fail("render", picture.status());

@@ -12,12 +12,14 @@ absl::StatusOr<RgbImage> TrackMontage(const std::shared_ptr<const Model>& model,
                                        cfg.working_height, cfg.working_intrinsics);
   if (!mapping.ok()) return mapping.status();
   const int n = static_cast<int>(seq.frames.size());
-  if (o.frames < 1 || o.first < 0 || o.first >= n) {
-    return absl::InvalidArgumentError(absl::StrFormat("cannot show %d frames from frame %d of %d", o.frames, o.first, n));
+  const int end = o.last < 0 ? n : o.last + 1;
+  if (o.frames < 1 || o.first < 0 || o.first >= n || end > n || end <= o.first) {
+    return absl::InvalidArgumentError(absl::StrFormat("cannot show %d frames of frames %d..%d of a %d-frame sequence",
+                                                      o.frames, o.first, end - 1, n));
   }
   std::vector<int> pick;
   for (int i = 0; i < o.frames; ++i) {
-    const int f = o.first + static_cast<int>(static_cast<int64_t>(i) * (n - o.first) / o.frames);
+    const int f = o.first + static_cast<int>(static_cast<int64_t>(i) * (end - o.first) / o.frames);
     if (pick.empty() || pick.back() != f) pick.push_back(f);
   }
   Tracker tracker(model, tracker_options);

@@ -16,8 +16,9 @@
 namespace headtrack::tools {
 
 struct MontageOptions {
-  int frames = 24;        // evenly spaced over [first, end)
+  int frames = 24;        // evenly spaced over [first, last]
   int first = 0;
+  int last = -1;          // last frame to consider; -1 is the sequence's last
   int scale = 4;          // pixels per working pixel
   int columns = 6;
   double min_candidate_weight = 0.02;  // thinner candidates are not drawn

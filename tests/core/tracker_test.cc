@@ -109,6 +109,7 @@ TrackerOptions HandOptions(InterpolationMode mode = InterpolationMode::kFull) {
   o.smoothing = false;
   o.refinement.enabled = false;  // the interpolated window itself
   o.require_head_silhouette = true;
+  o.acquire_body_below_heights = 0;  // the test block floats: no body under it
   return o;
 }
 
@@ -382,6 +383,35 @@ TEST(Tracker, ReportsLostWhenTheWindowSitsOnTopOfSomethingWiderThanAHead) {
   EXPECT_EQ(block->status, TrackStatus::kTracking);
 }
 
+TEST(Tracker, StartsATrackOnlyWhereSomethingContinuesBelowTheWindowButKeepsARunningOne) {
+  // The window is rows 3..11 (8 high); the floating block ends at row 11, with nothing below it.
+  TrackerOptions o = HandOptions(InterpolationMode::kFull);
+  o.acquire_body_below_heights = 1.0;
+  ASSERT_TRUE(o.Validate().ok());
+  Tracker floating(ThreeCandidateModel(), o);
+  TrackDetail detail;
+  auto lost = floating.Track(BlockFrame(), kK, 0, &detail);
+  ASSERT_TRUE(lost.ok()) << lost.status();
+  EXPECT_EQ(lost->status, TrackStatus::kLost);
+  EXPECT_EQ(lost->confidence, 0.0);
+  EXPECT_FALSE(detail.candidates.empty());  // what was considered is still reported
+
+  // A body under the block, at its depth, down to the picture's bottom: the track starts.
+  DepthImage on_body = BlockFrame();
+  on_body.block(12, 6, 4, 4).setConstant(1.0f);
+  Tracker person(ThreeCandidateModel(), o);
+  auto started = person.Track(on_body, kK);
+  ASSERT_TRUE(started.ok()) << started.status();
+  EXPECT_EQ(started->status, TrackStatus::kTracking);
+
+  // A track already running on the floating block keeps it: the check is for starting one.
+  Tracker running(ThreeCandidateModel(), o);
+  running.SetPreviousWindow(Window{3, 3, 11, 11}, kK, kSize, kSize);
+  auto kept = running.Track(BlockFrame(), kK);
+  ASSERT_TRUE(kept.ok()) << kept.status();
+  EXPECT_EQ(kept->status, TrackStatus::kTracking);
+}
+
 TEST(TrackerOptions, RejectAnAcquireCorrelationLooserThanTheLostOne) {
   TrackerOptions o;
   o.acquire_correlation = o.lost_correlation * 2;
@@ -471,6 +501,11 @@ TEST(TrackerOptions, ValidateRejectsOutOfRangeValues) {
   o = TrackerOptions{};
   o.max_candidates = 0;
   EXPECT_FALSE(o.Validate().ok());
+  for (const double heights : {-1.0, 17.0, std::nan("")}) {
+    o = TrackerOptions{};
+    o.acquire_body_below_heights = heights;
+    EXPECT_FALSE(o.Validate().ok()) << heights;
+  }
 }
 
 }  // namespace

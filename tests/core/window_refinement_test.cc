@@ -112,6 +112,33 @@ TEST(SilhouetteRows, CountsTheRowsOfABoardWiderThanTheWindowAsWider) {
   EXPECT_EQ(rows.wider, 8);
 }
 
+TEST(SilhouetteRows, MeasureWhatContinuesBelowTheWindowInItsCentreColumn) {
+  // Column 15 holds foreground on rows 6..31: the head, then the body down to the bottom row.
+  const SilhouetteRows person = CountSilhouetteRows(HeadAndBody(), Window{10, 6, 20, 18}, WindowRefinementOptions{});
+  EXPECT_EQ(person.rows_below, 14);  // rows 18..31 below the window's last row, 17
+  EXPECT_TRUE(person.reaches_bottom);
+  // A window ending inside the head (last row 13) counts from there.
+  const SilhouetteRows short_window = CountSilhouetteRows(HeadAndBody(), Window{10, 6, 20, 14}, WindowRefinementOptions{});
+  EXPECT_EQ(short_window.rows_below, 18);
+
+  // A body that ends at row 25: 8 rows below, not reaching the bottom.
+  DepthImage seated = HeadAndBody();
+  seated.block(26, 0, 6, 32).setZero();
+  const SilhouetteRows behind_desk = CountSilhouetteRows(seated, Window{10, 6, 20, 18}, WindowRefinementOptions{});
+  EXPECT_EQ(behind_desk.rows_below, 8);
+  EXPECT_FALSE(behind_desk.reaches_bottom);
+
+  // The head alone, floating: nothing below it.
+  DepthImage head = HeadAndBody();
+  head.block(18, 0, 14, 32).setZero();
+  const SilhouetteRows floating = CountSilhouetteRows(head, Window{10, 6, 20, 18}, WindowRefinementOptions{});
+  EXPECT_EQ(floating.rows_below, 0);
+  EXPECT_FALSE(floating.reaches_bottom);
+  // A window whose lower half misses the head's bottom rows still finds the head's last row.
+  const SilhouetteRows low_window = CountSilhouetteRows(head, Window{10, 6, 20, 24}, WindowRefinementOptions{});
+  EXPECT_EQ(low_window.rows_below, 0);
+}
+
 TEST(SilhouetteRows, AreZeroWithoutForegroundOrForAWindowOutsideThePicture) {
   const SilhouetteRows none = CountSilhouetteRows(DepthImage::Zero(32, 32), Window{10, 6, 20, 18}, WindowRefinementOptions{});
   EXPECT_EQ(none.head_wide + none.wider, 0);
