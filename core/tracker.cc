@@ -44,6 +44,9 @@ absl::Status TrackerOptions::Validate() const {
   if (!(acquire_body_below_heights >= 0 && acquire_body_below_heights <= 16)) {
     return absl::InvalidArgumentError("acquire_body_below_heights must be in [0, 16]");
   }
+  if (!(acquire_max_wider_fraction >= 0 && acquire_max_wider_fraction <= 1)) {
+    return absl::InvalidArgumentError("acquire_max_wider_fraction must be in [0, 1]");
+  }
   return absl::OkStatus();
 }
 
@@ -254,10 +257,14 @@ absl::StatusOr<TrackResult> Tracker::TrackFrame(const DepthImage& frame, const I
     return result;
   }
 
-  const bool check_body = !was_tracking_ && options_.acquire_body_below_heights > 0;
-  if (options_.require_head_silhouette || check_body) {
+  const bool acquiring = !was_tracking_;
+  const bool check_body = acquiring && options_.acquire_body_below_heights > 0;
+  const bool check_rows = acquiring && options_.acquire_max_wider_fraction < 1;
+  if (options_.require_head_silhouette || check_body || check_rows) {
     const SilhouetteRows sil = CountSilhouetteRows(work_, win, options_.refinement);
-    const bool wider_than_a_head = options_.require_head_silhouette && sil.head_wide == 0 && sil.wider > 0;
+    const bool wider_than_a_head =
+        (options_.require_head_silhouette && sil.head_wide == 0 && sil.wider > 0) ||
+        (check_rows && sil.wider > options_.acquire_max_wider_fraction * (sil.head_wide + sil.wider));
     const bool nothing_below =
         check_body && !sil.reaches_bottom && sil.rows_below < options_.acquire_body_below_heights * win.height();
     if (wider_than_a_head || nothing_below) {

@@ -95,6 +95,14 @@ struct TrackerOptions {
   // at IoU >= 0.7 moved by -0.1 to 0.0 points seen and 0.0 to -0.5 unseen; 0.8 missed seed 3's
   // object, 1.5 lost people whose torso a desk hides, about 1.2 window heights of it visible.)
   double acquire_body_below_heights = 1.0;
+  // Starting a track also reports the head lost when more than this fraction of the window's
+  // upper rows that have head pixels under its centre are wider than a head (a keeping track needs
+  // only one head-wide row, require_head_silhouette); 1 turns it off. The top of a large round
+  // object, a chair back or a plant is narrow on a row or two and wide below. (Choice: with the
+  // trainer's scale augmentation, seed 3 of the paper experiment gave 41 % of the unseen
+  // movies' head-less frames a window on such an object with 1, 0 % with 0.5; 0.3 changed nothing
+  // more; on seeds 1 and 2, 0.5 left success unchanged.)
+  double acquire_max_wider_fraction = 0.5;
   // One-euro smoothing of the window and 3D centre; reset on re-acquisition.
   bool smoothing = false;
   OneEuroOptions smoothing_options;

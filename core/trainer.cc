@@ -37,10 +37,30 @@ struct Sample {
 struct Transform {
   bool mirror = false;
   int dx = 0, dy = 0;  // shift in working pixels, applied after mirroring
+  // Size factor about the head window's centre, applied after mirroring (with no shift): the
+  // same scene with everything `scale` times as large, at unchanged depths.
+  double scale = 1.0;
 };
 
-DepthImage Apply(const DepthImage& src, const Transform& t) {
+// `img` scaled by `s` about (cx, cy) with nearest-neighbour sampling; pixels whose source lies
+// outside the picture repeat its nearest border pixel, so that a torso reaching the bottom still
+// reaches it.
+DepthImage ScaleAbout(const DepthImage& img, double s, double cx, double cy) {
+  const int rows = static_cast<int>(img.rows()), cols = static_cast<int>(img.cols());
+  DepthImage out(rows, cols);
+  for (int r = 0; r < rows; ++r) {
+    const int sr = std::clamp(static_cast<int>(std::floor(cy + (r + 0.5 - cy) / s)), 0, rows - 1);
+    for (int c = 0; c < cols; ++c) {
+      const int sc = std::clamp(static_cast<int>(std::floor(cx + (c + 0.5 - cx) / s)), 0, cols - 1);
+      out(r, c) = img(sr, sc);
+    }
+  }
+  return out;
+}
+
+DepthImage Apply(const DepthImage& src, const Transform& t, const Window& head = Window{}) {
   DepthImage img = t.mirror ? DepthImage(src.rowwise().reverse()) : src;
+  if (t.scale != 1.0) return ScaleAbout(img, t.scale, head.center_x(), head.center_y());
   if (t.dx == 0 && t.dy == 0) return img;
   DepthImage out = DepthImage::Zero(img.rows(), img.cols());
   for (int r = 0; r < img.rows(); ++r) {
@@ -82,15 +102,21 @@ void MakeNegativeCopies(const DepthImage& raw, const Window& head, Segmenter& se
     if (lab[i] >= 0 && inside[lab[i]] >= need) img.data()[i] = 0.f;
   }
   const SegmentationResult seg = segmenter.Segment(&img, nullptr, pc);
-  for (int m = 0; m < (options.mirror ? 2 : 1); ++m) {
-    Sample& o = out[m];
-    o.sequence = sequence;
-    o.frame = frame;
-    o.mirrored = m == 1;
-    o.visible = false;
-    o.usable = seg.foreground_pixels >= min_fg;
-    if (o.usable) {
-      ComputeSignature(m == 1 ? Apply(img, Transform{true, 0, 0}) : img, Window{}, options.signature, &o.signature);
+  std::vector<double> scales = {1.0};
+  scales.insert(scales.end(), options.scale_augment.begin(), options.scale_augment.end());
+  const int mirrors = options.mirror ? 2 : 1;
+  for (size_t k = 0; k < scales.size(); ++k) {
+    for (int m = 0; m < mirrors; ++m) {
+      Sample& o = out[k * mirrors + m];
+      o.sequence = sequence;
+      o.frame = frame;
+      o.mirrored = m == 1;
+      o.visible = false;
+      o.usable = seg.foreground_pixels >= min_fg;
+      if (o.usable) {
+        const Window h = m == 1 ? MirrorWindow(head, W) : head;
+        ComputeSignature(Apply(img, Transform{m == 1, 0, 0, scales[k]}, h), Window{}, options.signature, &o.signature);
+      }
     }
   }
 }
@@ -116,6 +142,11 @@ absl::Status TrainerOptions::Validate() const {
   }
   if (threads < 0) return absl::InvalidArgumentError("threads must be >= 0");
   if (negative_stride < 0) return absl::InvalidArgumentError("negative_stride must be >= 0");
+  for (const double f : scale_augment) {
+    if (!(f >= 0.5 && f <= 2.0) || f == 1.0) {
+      return absl::InvalidArgumentError(absl::StrCat("scale_augment factor ", f, " is not in [0.5, 2] without 1"));
+    }
+  }
   return absl::OkStatus();
 }
 
@@ -128,11 +159,13 @@ std::string TrainerOptions::ToText() const {
       "segmentation.min_component_fraction=%g\nsegmentation.keep_depth_band_m=%g\nsignature.k_depth_m=%g\n"
       "distance.k1..k5=%g,%g,%g,%g,%g\nclustering.grid_px=%g\nclustering.depth_bin_m=%g\n"
       "clustering.initial_k_fraction=%g\nclustering.min_members=%d\nclustering.max_iterations=%d\n"
-      "clustering.seed=%d\nlearn_no_head=%d\nnegative_stride=%d\nmirror=%d\nmin_foreground_fraction=%g\ndefault_head_dz_m=%g\n",
+      "clustering.seed=%d\nlearn_no_head=%d\nnegative_stride=%d\nmirror=%d\nscale_augment=%s\n"
+      "min_foreground_fraction=%g\ndefault_head_dz_m=%g\n",
       working_width, working_height, s.near_m, s.far_m, s.connect_step_m, s.min_component_fraction,
       s.keep_depth_band_m, signature.k_depth_m, d.k1_mean, d.k2_stddev, d.k3_window, d.k4_rows, d.k5_cols,
       c.grid_px, c.depth_bin_m, c.initial_k_fraction, c.min_members, c.max_iterations, c.seed, learn_no_head,
-      negative_stride, mirror, min_foreground_fraction, default_head_dz_m);
+      negative_stride, mirror, scale_augment.empty() ? "none" : absl::StrJoin(scale_augment, ","),
+      min_foreground_fraction, default_head_dz_m);
 }
 
 Intrinsics WorkingIntrinsics(int input_width, int input_height, const Intrinsics& in, int work_width,
@@ -196,10 +229,16 @@ absl::StatusOr<std::shared_ptr<const Model>> TrainModel(const std::vector<const 
       }
     }
   }
+  for (const double f : options.scale_augment) {
+    for (bool m : options.mirror ? std::vector<bool>{false, true} : std::vector<bool>{false}) {
+      transforms.push_back(Transform{m, 0, 0, f});
+    }
+  }
   const int copies = static_cast<int>(transforms.size());
   // Learned "no head" copies per frame: the person removed, plain and mirrored.
   const bool augment_negatives = options.learn_no_head && options.negative_stride > 0;
-  const int negative_copies = augment_negatives ? (options.mirror ? 2 : 1) : 0;
+  const int negative_copies =
+      augment_negatives ? (options.mirror ? 2 : 1) * (1 + static_cast<int>(options.scale_augment.size())) : 0;
   const int slots = copies + negative_copies;
   std::vector<Sample> samples(jobs.size() * slots);
   const int threads = ResolveThreads(options.threads);
@@ -288,10 +327,16 @@ absl::StatusOr<std::shared_ptr<const Model>> TrainModel(const std::vector<const 
         out.frame = f;
         out.mirrored = t.mirror;
         out.usable = false;
-        if ((t.dx != 0 || t.dy != 0) && !(label.visible && interior)) continue;
-        const DepthImage img = Apply(work, t);
-        out.usable = seg.foreground_pixels >= min_fg;
+        if ((t.dx != 0 || t.dy != 0 || t.scale != 1.0) && !(label.visible && interior)) continue;
         Window w = t.mirror ? MirrorWindow(base, W) : base;
+        const double cx = w.center_x(), cy = w.center_y();
+        const DepthImage img = Apply(work, t, w);
+        out.usable = seg.foreground_pixels >= min_fg;
+        if (t.scale != 1.0) {
+          w = Window{cx + t.scale * (w.x0 - cx), cy + t.scale * (w.y0 - cy), cx + t.scale * (w.x1 - cx),
+                     cy + t.scale * (w.y1 - cy)};
+          if (w.x0 < 0 || w.y0 < 0 || w.x1 > W || w.y1 > H) continue;  // grown out of the picture
+        }
         w = Window{w.x0 + t.dx, w.y0 + t.dy, w.x1 + t.dx, w.y1 + t.dy}.ClippedTo(W, H);
         out.visible = label.visible && !w.empty();
         if (!out.visible) w = Window{};
@@ -306,10 +351,13 @@ absl::StatusOr<std::shared_ptr<const Model>> TrainModel(const std::vector<const 
           double u, v;
           Project(*label.head, s.info.intrinsics, &u, &v);
           const Window p = mappings[si].InputToWork(Window{u, v, u, v});
-          const double uw = (t.mirror ? W - p.x0 : p.x0) + t.dx, vw = p.y0 + t.dy;
+          double uw = (t.mirror ? W - p.x0 : p.x0) + t.dx, vw = p.y0 + t.dy;
+          uw = cx + t.dx + t.scale * (uw - cx - t.dx);
+          vw = cy + t.dy + t.scale * (vw - cy - t.dy);
           out.head_du = static_cast<float>((uw - w.center_x()) / std::max(1.0, w.width()));
           out.head_dv = static_cast<float>((vw - w.center_y()) / std::max(1.0, w.height()));
-          out.head_dz_m = static_cast<float>(label.head->z_m - *surface);
+          // A head `scale` times as large has its centre that much farther behind its surface.
+          out.head_dz_m = static_cast<float>(t.scale * (label.head->z_m - *surface));
         } else {
           out.head_dz_m = static_cast<float>(options.default_head_dz_m);
         }

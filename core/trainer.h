@@ -49,6 +49,16 @@ struct TrainerOptions {
   // Also learn copies of each frame whose head lies wholly inside the picture shifted by this many
   // working pixels left, right, up and down (0: off). Teaches heads partly out of the picture.
   int shift_augment_px = 0;
+  // Also learn copies of each frame whose head lies wholly inside the picture scaled by each of
+  // these factors about the head window's centre, depths unchanged: a person that much larger or
+  // smaller at the same distance (mirrored too with `mirror`). Copies whose window would leave
+  // the picture are skipped. Each factor in [0.5, 2], not 1.
+  // (Choice: {0.88} against none on the paper experiment, seeds 1 to 7: success at IoU >= 0.7
+  // on unseen subjects up 4 points on average (seed 1: 79.0 -> 80.2 %), on the real head scan,
+  // smaller than every procedural head, up 12.5 (seed 1: 31.0 -> 50.6 %), on seen subjects down
+  // 0.6 on average (seed 1: 83.3 -> 81.9 %); the unseen median 3D error on seed 1 33.6 -> 25.6 mm.
+  // 0.92 gained less, 0.85 and 0.8 gave more no-head windows; with {0.9, 1.1} the scan was worse.)
+  std::vector<double> scale_augment = {0.88};
   // Surface-to-centre depth offset used when a label has no 3D centre: about half a head's depth.
   double default_head_dz_m = 0.09;
   // Worker threads for preprocessing and clustering; 0 means hardware concurrency.

@@ -178,6 +178,7 @@ int RunRemoteTrain(const FlagParser& flags) {
   config.set_threads(*threads);
   config.set_seed(static_cast<uint64_t>(*seed));
   config.set_no_mirror(flags.GetBool("no-mirror"));
+  config.set_no_scale_augment(flags.GetBool("no-scale-augment"));
   for (const std::string& s : flags.GetAll("exclude-subject")) config.add_exclude_subjects(s);
   if (flags.Has("out")) {
     std::fprintf(stderr, "train: with --server the model is published on the server; --out is ignored\n");

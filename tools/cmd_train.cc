@@ -28,6 +28,7 @@ flags:
   --depth-bin-m M          location bucket depth (default 0.15)
   --min-members N          smallest cluster kept (default 2)
   --no-mirror              do not also learn left-right mirrored frames
+  --no-scale-augment       do not also learn copies of frames with the person 0.88 times as large
   --threads N              worker threads (default: all cores)
   --seed N                 k-means seed (default 1)
   --server HOST:PORT       train on a headtrackd server instead (sequence dirs are streamed))" HT_REMOTE_SECURITY_USAGE;
@@ -35,7 +36,7 @@ flags:
 int RunTrain(const std::vector<std::string>& args) {
   FlagParser flags;
   flags.Value("out").Value("working-size").Value("exclude-subject", true).Value("grid-px").Value("depth-bin-m");
-  flags.Value("min-members").Value("threads").Value("seed").Value("server").Value("model-name").Bool("no-mirror");
+  flags.Value("min-members").Value("threads").Value("seed").Value("server").Value("model-name").Bool("no-mirror").Bool("no-scale-augment");
   DeclareRemoteSecurityFlags(flags);
   if (auto s = flags.Parse(args); !s.ok()) return Usage("train", std::string(s.message()), kUsage);
   if (flags.Has("server")) {
@@ -62,6 +63,7 @@ int RunTrain(const std::vector<std::string>& args) {
   opt.clustering.seed = static_cast<uint64_t>(*seed);
   opt.threads = *threads;
   opt.mirror = !flags.GetBool("no-mirror");
+  if (flags.GetBool("no-scale-augment")) opt.scale_augment.clear();
 
   auto loaded = LoadSequences(flags.positionals(), "load");
   if (!loaded.ok()) return Fail("train", loaded.status());

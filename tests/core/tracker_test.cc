@@ -110,6 +110,7 @@ TrackerOptions HandOptions(InterpolationMode mode = InterpolationMode::kFull) {
   o.refinement.enabled = false;  // the interpolated window itself
   o.require_head_silhouette = true;
   o.acquire_body_below_heights = 0;  // the test block floats: no body under it
+  o.acquire_max_wider_fraction = 1;   // starting and keeping a track need the same silhouette
   return o;
 }
 
@@ -412,6 +413,38 @@ TEST(Tracker, StartsATrackOnlyWhereSomethingContinuesBelowTheWindowButKeepsARunn
   EXPECT_EQ(kept->status, TrackStatus::kTracking);
 }
 
+TEST(Tracker, StartsATrackOnlyWhereMostOfTheWindowsUpperRowsAreHeadWide) {
+  // The block's rows 5..11 widened into a band across the picture: of the window's upper rows
+  // with head pixels (4..7), row 4 is 8 wide and rows 5..7 are 16, twice the window's width.
+  DepthImage shoulders = BlockFrame();
+  shoulders.block(5, 0, 7, kSize).setConstant(1.0f);
+  TrackerOptions o = HandOptions(InterpolationMode::kFull);
+  o.acquire_max_wider_fraction = 1.0;  // off: one head-wide row is enough
+  Tracker without_check(ThreeCandidateModel(), o);
+  auto tracked = without_check.Track(shoulders, kK);
+  ASSERT_TRUE(tracked.ok()) << tracked.status();
+  ASSERT_EQ(tracked->status, TrackStatus::kTracking);
+
+  o.acquire_max_wider_fraction = 0.5;  // 3 of 4 rows wider: lost
+  Tracker with_check(ThreeCandidateModel(), o);
+  auto lost = with_check.Track(shoulders, kK);
+  ASSERT_TRUE(lost.ok());
+  EXPECT_EQ(lost->status, TrackStatus::kLost);
+  o.acquire_max_wider_fraction = 0.75;  // 3 of 4 is not more than 0.75
+  Tracker lenient(ThreeCandidateModel(), o);
+  auto kept = lenient.Track(shoulders, kK);
+  ASSERT_TRUE(kept.ok());
+  EXPECT_EQ(kept->status, TrackStatus::kTracking);
+
+  // A running track is kept: the stricter rule is for starting one.
+  o.acquire_max_wider_fraction = 0.5;
+  Tracker running(ThreeCandidateModel(), o);
+  running.SetPreviousWindow(Window{3, 3, 11, 11}, kK, kSize, kSize);
+  auto running_result = running.Track(shoulders, kK);
+  ASSERT_TRUE(running_result.ok());
+  EXPECT_EQ(running_result->status, TrackStatus::kTracking);
+}
+
 TEST(TrackerOptions, RejectAnAcquireCorrelationLooserThanTheLostOne) {
   TrackerOptions o;
   o.acquire_correlation = o.lost_correlation * 2;
@@ -505,6 +538,11 @@ TEST(TrackerOptions, ValidateRejectsOutOfRangeValues) {
     o = TrackerOptions{};
     o.acquire_body_below_heights = heights;
     EXPECT_FALSE(o.Validate().ok()) << heights;
+  }
+  for (const double fraction : {-0.1, 1.1, std::nan("")}) {
+    o = TrackerOptions{};
+    o.acquire_max_wider_fraction = fraction;
+    EXPECT_FALSE(o.Validate().ok()) << fraction;
   }
 }
 

@@ -1,4 +1,5 @@
 // Training-side behaviour of TrainModel that the end-to-end tests do not isolate.
+#include <cmath>
 #include <memory>
 #include <vector>
 
@@ -87,6 +88,51 @@ TEST(NegativeCopies, TheShelfAloneIsRecognisedAsNoHead) {
   auto p = tracker.Track(Scene(10, true), Intrinsics{55.4, 55.4, 32.0, 32.0});
   ASSERT_TRUE(p.ok()) << p.status();
   EXPECT_EQ(p->status, TrackStatus::kTracking);
+}
+
+TEST(ScaleAugment, LearnsHeadsOfTheScaledSizeAboutTheLabelledWindowsCentre) {
+  // Every labelled head is 10x12 working pixels; a copy scaled by 0.5 has a 5x6 head with the same
+  // centre, and none of the unscaled model's representatives is that small.
+  const LabelledSequence seq = PersonWithShelf();
+  TrainerOptions o;
+  o.threads = 1;
+  o.negative_stride = 0;
+  o.mirror = false;
+  o.learn_person_classifier = false;
+  o.segmentation.keep_depth_band_m = 0.5;
+  o.scale_augment.clear();
+  auto plain = TrainModel({&seq}, o);
+  o.scale_augment = {0.5};
+  auto scaled = TrainModel({&seq}, o);
+  ASSERT_TRUE(plain.ok() && scaled.ok()) << plain.status() << scaled.status();
+  auto count_small = [](const Model& m) {
+    int small = 0;
+    for (const Representative& r : m.representatives()) {
+      if (r.negative) continue;
+      const Window& w = r.signature.window;
+      if (w.width() < 7.5) {
+        ++small;
+        EXPECT_NEAR(w.width(), 5.0, 0.5);
+        EXPECT_NEAR(w.height(), 6.0, 0.5);
+        EXPECT_NEAR(w.center_y(), 20.0, 0.5);  // the labelled windows' centre row
+      }
+    }
+    return small;
+  };
+  EXPECT_EQ(count_small(**plain), 0);
+  EXPECT_GT(count_small(**scaled), 0);
+  EXPECT_GT((*scaled)->representatives().size(), (*plain)->representatives().size());
+}
+
+TEST(ScaleAugment, FactorsOutsideHalfToTwiceOrEqualToOneAreRejected) {
+  for (const double f : {0.4, 1.0, 2.5, std::nan("")}) {
+    TrainerOptions o;
+    o.scale_augment = {f};
+    EXPECT_FALSE(o.Validate().ok()) << f;
+  }
+  TrainerOptions ok;
+  ok.scale_augment = {0.5, 2.0};
+  EXPECT_TRUE(ok.Validate().ok());
 }
 
 TEST(NegativeCopies, ANegativeStrideBelowZeroIsRejected) {
