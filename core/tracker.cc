@@ -44,6 +44,7 @@ absl::Status TrackerOptions::Validate() const {
   if (!(acquire_body_below_heights >= 0 && acquire_body_below_heights <= 16)) {
     return absl::InvalidArgumentError("acquire_body_below_heights must be in [0, 16]");
   }
+  if (!(max_above_heights >= 0)) return absl::InvalidArgumentError("max_above_heights must be >= 0");
   if (!(acquire_max_wider_fraction >= 0 && acquire_max_wider_fraction <= 1)) {
     return absl::InvalidArgumentError("acquire_max_wider_fraction must be in [0, 1]");
   }
@@ -262,9 +263,12 @@ absl::StatusOr<TrackResult> Tracker::TrackFrame(const DepthImage& frame, const I
   const bool check_rows = acquiring && options_.acquire_max_wider_fraction < 1;
   if (options_.require_head_silhouette || check_body || check_rows) {
     const SilhouetteRows sil = CountSilhouetteRows(work_, win, options_.refinement);
+    const bool no_head_here =
+        options_.require_head_silhouette &&
+        ((sil.head_wide == 0 && sil.wider > 0) || (sil.centre_in_picture && sil.foreground_rows == 0) ||
+         sil.rows_above > options_.max_above_heights * win.height());
     const bool wider_than_a_head =
-        (options_.require_head_silhouette && sil.head_wide == 0 && sil.wider > 0) ||
-        (check_rows && sil.wider > options_.acquire_max_wider_fraction * (sil.head_wide + sil.wider));
+        no_head_here || (check_rows && sil.wider > options_.acquire_max_wider_fraction * (sil.head_wide + sil.wider));
     const bool nothing_below =
         check_body && !sil.reaches_bottom && sil.rows_below < options_.acquire_body_below_heights * win.height();
     if (wider_than_a_head || nothing_below) {

@@ -87,6 +87,15 @@ struct TrackerOptions {
   // and 3.8 to 0 % unseen, seeds 2 and 3: 7.0 to 7.0 and 16.7 to 11.7 % seen; success at
   // IoU >= 0.7 and 0.5 moved by -0.2 to +0.2 points.)
   bool require_head_silhouette = true;
+  // With require_head_silhouette, also report the head lost when nothing lies under the window's
+  // centre column on its upper rows (a track that drifted onto the background beside an object),
+  // and when the foreground under the centre column continues above the window's top for more
+  // than `max_above_heights` window heights: a head has the room, a hand or the picture's top
+  // above it, not a torso bent toward the camera with its head out of the picture. (Choice: on
+  // the paper experiment, seeds 1 to 7, no-head frames of the seen movies given a window went from
+  // 14.4 to 10.4 % on average, seed 6 from 33.3 to 8.3 %; success at IoU >= 0.7 moved by -0.9 to
+  // +0.2 points, -0.1 on average seen and +0.1 unseen; 1.5 heights caught none of these frames.)
+  double max_above_heights = 0.75;
   // Starting a track (not keeping one) also needs something under the window: foreground in the
   // window's centre column that continues at least this many window heights below its bottom (a
   // neck and shoulders), or to the picture's bottom. A round object on a shelf at head height has

@@ -23,8 +23,9 @@ class CentreRuns {
  public:
   // False when there is nothing to read: the window is empty, far outside the picture or not
   // finite (checked before any coordinate is converted to int), its centre column lies outside the
-  // picture, or it holds no foreground.
+  // picture, or it holds no foreground. in_picture() tells the last case from the others.
   bool Init(const DepthImage& f, const Window& w, const WindowRefinementOptions& o) {
+    in_picture_ = false;
     if (w.empty()) return false;
     constexpr double kFar = 1e6;
     for (const double v : {w.x0, w.y0, w.x1, w.y1}) {
@@ -34,13 +35,29 @@ class CentreRuns {
     cols_ = static_cast<int>(f.cols());
     cx_ = static_cast<int>(std::floor(w.center_x()));
     if (cx_ < 0 || cx_ >= cols_) return false;
+    r0_ = std::max(0, static_cast<int>(std::floor(w.y0)));
+    r1_ = std::min(static_cast<int>(f.rows()), static_cast<int>(std::ceil(w.y0 + o.side_rows_fraction * w.height())));
+    in_picture_ = true;
     const std::optional<float> surface = SurfaceDepth(f, w);
     if (!surface) return false;
     near_ = *surface - static_cast<float>(o.depth_band_m);
     far_ = *surface + static_cast<float>(o.depth_band_m);
-    r0_ = std::max(0, static_cast<int>(std::floor(w.y0)));
-    r1_ = std::min(static_cast<int>(f.rows()), static_cast<int>(std::ceil(w.y0 + o.side_rows_fraction * w.height())));
     return true;
+  }
+  // The window is finite and its centre column lies in the picture (first_row(), end_row() and
+  // Foreground() may be used), whether or not it holds foreground.
+  bool in_picture() const { return in_picture_; }
+  // Foreground at any depth under the centre column on row r.
+  bool Foreground(int r) const { return (*f_)(r, cx_) > 0.f; }
+  // How many rows the foreground (at any depth) in the centre column continues above the window's
+  // first row, counted from the first foreground pixel of the read rows; 0 when there is none.
+  int RowsAboveWindow() const {
+    int r = r0_;
+    while (r < r1_ && !Foreground(r)) ++r;
+    if (r >= r1_) return 0;
+    int top = r;
+    while (top > 0 && Foreground(top - 1)) --top;
+    return std::max(0, r0_ - top);
   }
   int first_row() const { return r0_; }
   int end_row() const { return r1_; }
@@ -76,6 +93,7 @@ class CentreRuns {
   }
   const DepthImage* f_ = nullptr;
   int cols_ = 0, cx_ = 0, r0_ = 0, r1_ = 0;
+  bool in_picture_ = false;
   float near_ = 0.f, far_ = 0.f;
 };
 
@@ -84,12 +102,18 @@ class CentreRuns {
 SilhouetteRows CountSilhouetteRows(const DepthImage& f, const Window& w, const WindowRefinementOptions& o) {
   SilhouetteRows out;
   CentreRuns runs;
-  if (!runs.Init(f, w, o)) return out;
+  const bool has_foreground = runs.Init(f, w, o);
+  if (runs.in_picture()) {
+    out.centre_in_picture = true;
+    for (int r = runs.first_row(); r < runs.end_row(); ++r) out.foreground_rows += runs.Foreground(r);
+  }
+  if (!has_foreground) return out;
   for (int r = runs.first_row(), a, b; r < runs.end_row(); ++r) {
     if (!runs.Run(r, &a, &b)) continue;
     ++(b + 1 - a > o.max_run_widths * w.width() ? out.wider : out.head_wide);
   }
   runs.BelowWindow(w.y1, &out.rows_below, &out.reaches_bottom);
+  out.rows_above = runs.RowsAboveWindow();
   return out;
 }
 

@@ -59,12 +59,19 @@ Window RefineWindow(const DepthImage& foreground, const Window& w, const WindowR
 // Also what lies under the window (the neck and shoulders of a person): how many rows the
 // foreground (at any depth) in the centre column continues below the window's bottom, counted from
 // the run that holds the column's lowest foreground pixel between the window's top and bottom,
-// and whether it reaches the picture's bottom row.
+// and whether it reaches the picture's bottom row. And above it: how many rows the foreground in
+// the centre column continues above the window's top, counted from the first foreground pixel of
+// the read rows. And how many of the read rows have foreground at any depth under the centre
+// column; that count is filled in whenever the window is finite and its centre column lies in the
+// picture (centre_in_picture), even when the window holds no foreground.
 struct SilhouetteRows {
   int head_wide = 0;
   int wider = 0;
   int rows_below = 0;
   bool reaches_bottom = false;
+  int rows_above = 0;
+  int foreground_rows = 0;
+  bool centre_in_picture = false;
 };
 SilhouetteRows CountSilhouetteRows(const DepthImage& foreground, const Window& w,
                                    const WindowRefinementOptions& options);

@@ -445,6 +445,41 @@ TEST(Tracker, StartsATrackOnlyWhereMostOfTheWindowsUpperRowsAreHeadWide) {
   EXPECT_EQ(running_result->status, TrackStatus::kTracking);
 }
 
+TEST(Tracker, ReportsLostWhenNothingLiesUnderTheWindowsCentreColumn) {
+  // The block with column 7 (the window's centre column) emptied: the window's upper rows have
+  // no foreground there.
+  DepthImage split = BlockFrame();
+  split.col(7).setZero();
+  TrackerOptions o = HandOptions(InterpolationMode::kFull);
+  o.require_head_silhouette = false;
+  Tracker without_check(ThreeCandidateModel(), o);
+  auto tracked = without_check.Track(split, kK);
+  ASSERT_TRUE(tracked.ok()) << tracked.status();
+  ASSERT_EQ(tracked->status, TrackStatus::kTracking);
+  o.require_head_silhouette = true;
+  Tracker with_check(ThreeCandidateModel(), o);
+  auto lost = with_check.Track(split, kK);
+  ASSERT_TRUE(lost.ok());
+  EXPECT_EQ(lost->status, TrackStatus::kLost);
+}
+
+TEST(Tracker, ReportsLostWhenTheForegroundContinuesFarAboveTheWindow) {
+  // The block grown up to the picture's top: rows 0..2 lie above the window's first row, 3.
+  DepthImage tall = BlockFrame();
+  tall.block(0, 4, 4, 8).setConstant(1.0f);
+  TrackerOptions o = HandOptions(InterpolationMode::kFull);
+  o.max_above_heights = 0.5;  // 3 rows <= 0.5 * 8: a head
+  Tracker lenient(ThreeCandidateModel(), o);
+  auto tracked = lenient.Track(tall, kK);
+  ASSERT_TRUE(tracked.ok()) << tracked.status();
+  ASSERT_EQ(tracked->status, TrackStatus::kTracking);
+  o.max_above_heights = 0.25;  // 3 rows > 0.25 * 8: something taller than a head
+  Tracker strict(ThreeCandidateModel(), o);
+  auto lost = strict.Track(tall, kK);
+  ASSERT_TRUE(lost.ok());
+  EXPECT_EQ(lost->status, TrackStatus::kLost);
+}
+
 TEST(TrackerOptions, RejectAnAcquireCorrelationLooserThanTheLostOne) {
   TrackerOptions o;
   o.acquire_correlation = o.lost_correlation * 2;
@@ -539,6 +574,9 @@ TEST(TrackerOptions, ValidateRejectsOutOfRangeValues) {
     o.acquire_body_below_heights = heights;
     EXPECT_FALSE(o.Validate().ok()) << heights;
   }
+  o = TrackerOptions{};
+  o.max_above_heights = -1;
+  EXPECT_FALSE(o.Validate().ok());
   for (const double fraction : {-0.1, 1.1, std::nan("")}) {
     o = TrackerOptions{};
     o.acquire_max_wider_fraction = fraction;

@@ -139,6 +139,25 @@ TEST(SilhouetteRows, MeasureWhatContinuesBelowTheWindowInItsCentreColumn) {
   EXPECT_EQ(low_window.rows_below, 0);
 }
 
+TEST(SilhouetteRows, MeasureWhatContinuesAboveTheWindowAndTheForegroundUnderItsCentre) {
+  // Nothing above the synthetic head: its top row is the window's.
+  const SilhouetteRows head = CountSilhouetteRows(HeadAndBody(), Window{10, 6, 20, 18}, WindowRefinementOptions{});
+  EXPECT_EQ(head.rows_above, 0);
+  EXPECT_EQ(head.foreground_rows, 8);  // rows 6..13, all foreground under column 15
+  EXPECT_TRUE(head.centre_in_picture);
+  // A window two rows lower: rows 6 and 7 of the head lie above it.
+  const SilhouetteRows lower = CountSilhouetteRows(HeadAndBody(), Window{10, 8, 20, 20}, WindowRefinementOptions{});
+  EXPECT_EQ(lower.rows_above, 2);
+
+  // A window over the background beside the body holds nothing: no foreground rows, but its
+  // centre column is in the picture.
+  const SilhouetteRows beside = CountSilhouetteRows(HeadAndBody(), Window{0, 2, 4, 12}, WindowRefinementOptions{});
+  EXPECT_EQ(beside.foreground_rows, 0);
+  EXPECT_TRUE(beside.centre_in_picture);
+  const SilhouetteRows outside = CountSilhouetteRows(HeadAndBody(), Window{40, 6, 50, 18}, WindowRefinementOptions{});
+  EXPECT_FALSE(outside.centre_in_picture);
+}
+
 TEST(SilhouetteRows, AreZeroWithoutForegroundOrForAWindowOutsideThePicture) {
   const SilhouetteRows none = CountSilhouetteRows(DepthImage::Zero(32, 32), Window{10, 6, 20, 18}, WindowRefinementOptions{});
   EXPECT_EQ(none.head_wide + none.wider, 0);
