@@ -10,6 +10,7 @@
 #include "core/dataset.h"
 #include "core/file_util.h"
 #include "core/track_sequence.h"
+#include "core/trainer.h"
 #include "gtest/gtest.h"
 #include "server/metrics.h"
 #include "server/model_repository.h"
@@ -139,6 +140,43 @@ TEST(TrackServiceTest, TrainingFromTheDataRootPublishesTheNextVersion) {
   escape.set_model_name("m");
   escape.add_data_root_sequences("../" + seq.name);
   EXPECT_EQ((*c)->Train(escape, {}).status().code(), absl::StatusCode::kInvalidArgument);
+}
+
+TEST(TrackServiceTest, TheTrainConfigsAugmentationSwitchesReachTheTrainer) {
+  // The same data-root sequence trained through the RPC and locally, with and without the mirrored
+  // and the scaled copies: the representative counts agree case by case, and each switch changes
+  // them.
+  ScratchDir dir;
+  const LabelledSequence& seq = QuickSequences()[1];
+  ASSERT_TRUE(SaveSequence(seq, dir.Sub("data/" + seq.name)).ok());
+  auto on_disk = LoadSequence(dir.Sub("data/" + seq.name));
+  ASSERT_TRUE(on_disk.ok()) << on_disk.status();
+  server::ServerOptions options = TestServerOptions(dir.Sub("repo"));
+  options.data_root = dir.Sub("data");
+  auto server = StartTestServer(options);
+  ASSERT_TRUE(server.ok()) << server.status();
+  auto c = client::Client::Create((*server)->grpc_address());
+  ASSERT_TRUE(c.ok());
+  std::vector<int64_t> counts;
+  for (const auto [no_mirror, no_scale] : {std::pair{false, false}, std::pair{false, true}, std::pair{true, false}}) {
+    v1::TrainConfig config;
+    config.set_model_name("m");
+    config.add_data_root_sequences(seq.name);
+    config.set_no_mirror(no_mirror);
+    config.set_no_scale_augment(no_scale);
+    auto summary = (*c)->Train(config, {});
+    ASSERT_TRUE(summary.ok()) << summary.status();
+    TrainerOptions local_options;
+    local_options.mirror = !no_mirror;
+    if (no_scale) local_options.scale_augment.clear();
+    auto local = TrainModel({&*on_disk}, local_options);
+    ASSERT_TRUE(local.ok()) << local.status();
+    EXPECT_EQ(summary->representatives(), (*local)->summary().representatives)
+        << "no_mirror " << no_mirror << ", no_scale_augment " << no_scale;
+    counts.push_back(summary->representatives());
+  }
+  EXPECT_NE(counts[0], counts[1]);  // the scaled copies add representatives
+  EXPECT_NE(counts[0], counts[2]);  // and so do the mirrored ones
 }
 
 TEST(TrackServiceTest, CancellingTrainingPublishesNothing) {
