@@ -267,11 +267,11 @@ absl::StatusOr<TrackResult> Tracker::TrackFrame(const DepthImage& frame, const I
         options_.require_head_silhouette &&
         ((sil.head_wide == 0 && sil.wider > 0) || (sil.centre_in_picture && sil.foreground_rows == 0) ||
          sil.rows_above > options_.max_above_heights * win.height());
-    const bool wider_than_a_head =
-        no_head_here || (check_rows && sil.wider > options_.acquire_max_wider_fraction * (sil.head_wide + sil.wider));
+    const bool mostly_too_wide =
+        check_rows && sil.wider > options_.acquire_max_wider_fraction * (sil.head_wide + sil.wider);
     const bool nothing_below =
         check_body && !sil.reaches_bottom && sil.rows_below < options_.acquire_body_below_heights * win.height();
-    if (wider_than_a_head || nothing_below) {
+    if (no_head_here || mostly_too_wide || nothing_below) {
       finish_lost(TrackStatus::kLost, 0.0);
       stamp(t2, t3, t3, t4);
       report_candidates();

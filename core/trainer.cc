@@ -352,8 +352,10 @@ absl::StatusOr<std::shared_ptr<const Model>> TrainModel(const std::vector<const 
           Project(*label.head, s.info.intrinsics, &u, &v);
           const Window p = mappings[si].InputToWork(Window{u, v, u, v});
           double uw = (t.mirror ? W - p.x0 : p.x0) + t.dx, vw = p.y0 + t.dy;
-          uw = cx + t.dx + t.scale * (uw - cx - t.dx);
-          vw = cy + t.dy + t.scale * (vw - cy - t.dy);
+          if (t.scale != 1.0) {  // scaled copies are never shifted
+            uw = cx + t.scale * (uw - cx);
+            vw = cy + t.scale * (vw - cy);
+          }
           out.head_du = static_cast<float>((uw - w.center_x()) / std::max(1.0, w.width()));
           out.head_dv = static_cast<float>((vw - w.center_y()) / std::max(1.0, w.height()));
           // A head `scale` times as large has its centre that much farther behind its surface.

@@ -71,9 +71,9 @@ class CentreRuns {
     *rows_below = 0;
     *reaches_bottom = false;
     int r = last;
-    while (r >= r0_ && !((*f_)(r, cx_) > 0.f)) --r;
+    while (r >= r0_ && !Foreground(r)) --r;
     if (r < r0_ || r < 0) return;
-    while (r + 1 < rows && (*f_)(r + 1, cx_) > 0.f) ++r;
+    while (r + 1 < rows && Foreground(r + 1)) ++r;
     *rows_below = std::max(0, r - last);
     *reaches_bottom = r + 1 == rows;
   }

@@ -8,9 +8,14 @@
 // out too narrow: on held-out simulated movies (seed 1) most frames at IoU 0.5 to 0.7 had the
 // head's centre within a pixel but a window about 0.7 of the head's width. The sides of a head
 // are depth discontinuities against the room behind, so the segmented foreground shows where they
-// are. The window is only widened, never narrowed, and its top and bottom are left alone: hair
-// lies outside the labelled head (the projected skull), so the silhouette of a thick-haired head
-// is larger than its window, and the chin is no silhouette edge (the neck continues below it).
+// are. The window is only widened, never narrowed: narrowing it to the silhouette as well cost
+// 2 to 5 points of success at IoU >= 0.7 seen and 6 to 11 unseen on seeds 1 to 3 (the segmented
+// silhouette tends to be narrower than the labelled head). Its top and bottom are left alone:
+// snapping the top to the silhouette's moved success by -0.3 to +1.2 points on seeds 1 to 3 and
+// cost the head scan 0.8 to 2.1, and the chin is no silhouette edge (the neck continues below it).
+//
+// CountSilhouetteRows measures the same centre column for the tracker's checks of what a window
+// found (TrackerOptions::require_head_silhouette and the acquire_* options).
 #ifndef HEADTRACK_CORE_WINDOW_REFINEMENT_H_
 #define HEADTRACK_CORE_WINDOW_REFINEMENT_H_
 

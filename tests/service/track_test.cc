@@ -158,7 +158,7 @@ TEST(TrackServiceTest, TheTrainConfigsAugmentationSwitchesReachTheTrainer) {
   auto c = client::Client::Create((*server)->grpc_address());
   ASSERT_TRUE(c.ok());
   std::vector<int64_t> counts;
-  for (const auto [no_mirror, no_scale] : {std::pair{false, false}, std::pair{false, true}, std::pair{true, false}}) {
+  for (const auto& [no_mirror, no_scale] : {std::pair{false, false}, std::pair{false, true}, std::pair{true, false}}) {
     v1::TrainConfig config;
     config.set_model_name("m");
     config.add_data_root_sequences(seq.name);
