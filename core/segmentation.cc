@@ -323,7 +323,8 @@ SegmentationResult Segmenter::Segment(DepthImage* image, const BackgroundModel* 
         if (k >= 0) ++inside_[k];
       }
     }
-    const double need = std::max(3.0, 0.2 * (x1 - x0) * (y1 - y0));
+    constexpr int kMinInside = 3;
+    const double need = std::max<double>(kMinInside, 0.2 * (x1 - x0) * (y1 - y0));
     const double rx0 = w.x0 - w.width(), rx1 = w.x1 + w.width(), ry0 = w.y0 - 0.5 * w.height();
     bool any = false;
     for (int k = 0; k < num; ++k) {
@@ -332,6 +333,20 @@ SegmentationResult Segmenter::Segment(DepthImage* image, const BackgroundModel* 
       const bool person = inside_[k] >= need || classifier->Probability(f) >= options_.person_probability;
       keep_[k] = in_region && person;
       any |= keep_[k] != 0;
+    }
+    if (!any) {
+      // No component qualifies, as when the head is leaving the picture fast and what is left of
+      // it covers little of the old window: keep the one in the region that covers most of it.
+      int best = -1;
+      for (int k = 0; k < num; ++k) {
+        const ComponentFeatures& f = features_[k];
+        const bool in_region = f.x1 > rx0 && f.x0 < rx1 && f.y1 > ry0;
+        if (in_region && inside_[k] >= kMinInside && (best < 0 || inside_[k] > inside_[best])) best = k;
+      }
+      if (best >= 0) {
+        keep_[best] = 1;
+        any = true;
+      }
     }
     if (any) return Keep(image, keep_);
     keep_.assign(num, 0);  // nothing near the old head: segment as if there were no history

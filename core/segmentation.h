@@ -123,7 +123,9 @@ class Segmenter {
   // component that covers part of that window is kept whatever the classifier says, and a
   // component whose box lies wholly outside the region a person with that head can occupy (one
   // window width to either side, from half a window above it to the bottom of the image) is
-  // dropped: furniture beside a tracked person stays out.
+  // dropped: furniture beside a tracked person stays out. When no component qualifies so, the one
+  // in that region with the most pixels (at least 3) inside the old window is kept alone, so that a
+  // head leaving the picture fast is not traded for whatever the classifier likes best.
   SegmentationResult Segment(DepthImage* image, const BackgroundModel* background = nullptr,
                              const PersonClassifier* classifier = nullptr, const Window* previous_head = nullptr);
 

@@ -198,7 +198,7 @@ void TrackMovies(benchmark::State& state, const std::vector<LabelledSequence>& m
   TrackDetail detail;
   StageTimes sum;
   size_t movie = 0, frame = 0;
-  int64_t tracking = 0;
+  int64_t tracking = 0, candidates = 0;
   for (auto _ : state) {
     if (frame == movies[movie].frames.size()) {
       frame = 0;
@@ -208,6 +208,7 @@ void TrackMovies(benchmark::State& state, const std::vector<LabelledSequence>& m
     const LabelledSequence& s = movies[movie];
     auto r = tracker.Track(s.frames[frame++], s.info.intrinsics, 0, &detail);
     tracking += r.ok() && r->status == TrackStatus::kTracking;
+    candidates += static_cast<int64_t>(detail.candidates.size());
     sum.reduce_us += detail.times.reduce_us;
     sum.segment_us += detail.times.segment_us;
     sum.match_us += detail.times.match_us;
@@ -225,6 +226,8 @@ void TrackMovies(benchmark::State& state, const std::vector<LabelledSequence>& m
   // Total minus the linear match: add BM_MatchIndex to get the tracker with the index.
   state.counters["without_match_us"] = C(sum.total_us - sum.match_us, C::kAvgIterations);
   state.counters["tracking_fraction"] = C(static_cast<double>(tracking), C::kAvgIterations);
+  // Candidates correlated per frame (on average over all frames, lost ones included).
+  state.counters["candidates"] = C(static_cast<double>(candidates), C::kAvgIterations);
 }
 
 // The whole per-frame Track of 64x64 held-out frames against models of each size.

@@ -281,6 +281,52 @@ TEST(Segmentation, ClassifierFallsBackToTheMostProbableComponent) {
   EXPECT_EQ(CountNonZero(img), 0);
 }
 
+// A 20 x 20 picture: clutter at 1.8 m in columns 0-3 (80 px) and a person at 1.0 m in columns
+// 10-15, rows 6-19 (84 px); the classifier below likes the clutter (p = 0.95) and not the person
+// (p = 0.007), as it may a person cut by the picture's edge.
+DepthImage ClutterAndEdgePerson() {
+  DepthImage img = DepthImage::Zero(20, 20);
+  Fill(&img, 0, 0, 20, 4, 1.8f);
+  Fill(&img, 6, 10, 20, 16, 1.0f);
+  return img;
+}
+
+TEST(Segmentation, GuidedByTheOldHeadKeepsTheComponentUnderItAndDropsFurnitureFarFromIt) {
+  Segmenter seg(Options(), kFocal, kFocal);
+  const PersonClassifier c = DepthClassifier(-15.f, 10.f);
+  DepthImage img = ClutterAndEdgePerson();
+  SegmentationResult r = seg.Segment(&img, nullptr, &c);
+  EXPECT_EQ(r.foreground_pixels, 80);  // unguided: the classifier's choice
+  // The old head {10, 6, 16, 12} lies wholly on the person (36 px >= 20 % of the window); the
+  // region spans x 4..22, so the clutter (x 0..4) is outside it.
+  img = ClutterAndEdgePerson();
+  const Window head{10, 6, 16, 12};
+  r = seg.Segment(&img, nullptr, &c, &head);
+  EXPECT_EQ(r.foreground_pixels, 84);
+  EXPECT_EQ(img(10, 12), 1.0f);
+  EXPECT_EQ(img(10, 1), 0.0f);
+}
+
+TEST(Segmentation, GuidedKeepsTheComponentCoveringMostOfTheOldHeadWhenNoneCoversEnough) {
+  Segmenter seg(Options(), kFocal, kFocal);
+  const PersonClassifier c = DepthClassifier(-15.f, 10.f);
+  // The head has left to the right: of the old window {15, 2, 20, 14} (60 px, so 12 are needed)
+  // the person covers only column 15, rows 6-13: 8 px. Nothing qualifies, and the person, with 8
+  // px inside, is kept rather than the classifier's clutter.
+  DepthImage img = ClutterAndEdgePerson();
+  const Window leaving{15, 2, 20, 14};
+  SegmentationResult r = seg.Segment(&img, nullptr, &c, &leaving);
+  EXPECT_EQ(r.foreground_pixels, 84);
+  EXPECT_EQ(r.components_kept, 1);
+  EXPECT_EQ(img(10, 1), 0.0f);
+  // A window the person does not reach at all (fewer than 3 px inside): segmented as if unguided.
+  img = ClutterAndEdgePerson();
+  const Window gone{16, 2, 20, 14};
+  r = seg.Segment(&img, nullptr, &c, &gone);
+  EXPECT_EQ(r.foreground_pixels, 80);
+  EXPECT_EQ(img(10, 12), 0.0f);
+}
+
 TEST(Segmentation, OptionsRejectAnInvertedGate) {
   SegmentationOptions o = Options();
   o.near_m = 2.0;
