@@ -1,6 +1,7 @@
 // headtrack render: a montage of tracked frames, the interpolated window thick and the candidate
 // windows thin, like the paper's Figures 4 to 9.
 #include <cstdio>
+#include <vector>
 
 #include "absl/strings/str_format.h"
 #include "core/dataset.h"
@@ -51,10 +52,12 @@ int RunRender(const std::vector<std::string>& args) {
   mo.first = *first;
   mo.last = *last;
   mo.scale = *scale;
-  auto picture = TrackMontage(*model, *seq, *options, mo);
+  std::vector<int> shown;
+  auto picture = TrackMontage(*model, *seq, *options, mo, &shown);
   if (!picture.ok()) return Fail("render", picture.status());
   if (auto s = WritePngRgb(flags.Get("out"), *picture); !s.ok()) return Fail("render", s);
-  std::printf("rendered %d frames of %s -> %s\n", *count, seq->name.c_str(), flags.Get("out").c_str());
+  std::printf("rendered %zu frames (%d to %d) of %s -> %s\n", shown.size(), shown.front(), shown.back(),
+              seq->name.c_str(), flags.Get("out").c_str());
   return 0;
 }
 }  // namespace

@@ -6,7 +6,8 @@
 namespace headtrack::tools {
 
 absl::StatusOr<RgbImage> TrackMontage(const std::shared_ptr<const Model>& model, const LabelledSequence& seq,
-                                      const TrackerOptions& tracker_options, const MontageOptions& o) {
+                                      const TrackerOptions& tracker_options, const MontageOptions& o,
+                                      std::vector<int>* shown) {
   const ModelConfig& cfg = model->config();
   auto mapping = CameraMapping::Create(seq.info.width, seq.info.height, seq.info.intrinsics, cfg.working_width,
                                        cfg.working_height, cfg.working_intrinsics);
@@ -22,6 +23,7 @@ absl::StatusOr<RgbImage> TrackMontage(const std::shared_ptr<const Model>& model,
     const int f = o.first + static_cast<int>(static_cast<int64_t>(i) * (end - o.first) / o.frames);
     if (pick.empty() || pick.back() != f) pick.push_back(f);
   }
+  if (shown) *shown = pick;
   Tracker tracker(model, tracker_options);
   const double dt = seq.info.fps > 0 ? 1.0 / seq.info.fps : 1.0 / 30;
   TrackDetail detail;

@@ -25,8 +25,11 @@ struct MontageOptions {
 };
 
 // Tracks `seq` from its first frame (so the shown frames have their real temporal context).
+// `shown` (may be null) receives the indices of the frames drawn, which are fewer than
+// options.frames when the range holds fewer frames.
 absl::StatusOr<RgbImage> TrackMontage(const std::shared_ptr<const Model>& model, const LabelledSequence& seq,
-                                      const TrackerOptions& tracker_options, const MontageOptions& options);
+                                      const TrackerOptions& tracker_options, const MontageOptions& options,
+                                      std::vector<int>* shown = nullptr);
 
 }  // namespace headtrack::tools
 

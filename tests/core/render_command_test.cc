@@ -1,0 +1,67 @@
+// Tests the `headtrack render` command end to end: a quick simulated movie, a model trained on it,
+// and the montage of a frame range.
+#include <sys/wait.h>
+
+#include <cstdlib>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+#include "core/file_util.h"
+#include "gtest/gtest.h"
+#include "tests/core/io_test_util.h"
+
+namespace headtrack {
+namespace {
+
+using io_test::ScopedTempDir;
+
+// Runs the built `headtrack` binary with `args`; returns its exit code and leaves its output in
+// *output.
+int RunHeadtrack(const std::string& args, const std::string& log, std::string* output) {
+  const std::string command = std::string(HEADTRACK_BIN_DIR) + "/headtrack " + args + " >" + log + " 2>&1";
+  const int status = std::system(command.c_str());
+  std::ifstream in(log);
+  std::stringstream text;
+  text << in.rdbuf();
+  *output = text.str();
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+class RenderCommand : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    if (!PathExists(std::string(HEADTRACK_BIN_DIR) + "/headtrack")) {
+      GTEST_SKIP() << "the headtrack binary is not built";
+    }
+  }
+};
+
+TEST_F(RenderCommand, SaysHowManyFramesItDrewAndWhichWhenTheRangeHoldsFewerThanAsked) {
+  ScopedTempDir tmp;
+  const std::string log = tmp.Sub("log.txt");
+  std::string out;
+  ASSERT_EQ(RunHeadtrack("simulate --preset quick --frames 12 --sequences 1 --out " + tmp.Sub("movies"), log, &out), 0) << out;
+  const std::string movie = tmp.Sub("movies") + "/seq00_s01";
+  ASSERT_TRUE(PathExists(movie)) << out;
+  ASSERT_EQ(RunHeadtrack("train --out " + tmp.Sub("model.htm") + " " + movie, log, &out), 0) << out;
+
+  // 24 frames asked of frames 3..5: three drawn.
+  ASSERT_EQ(RunHeadtrack("render --model " + tmp.Sub("model.htm") + " --out " + tmp.Sub("a.png") +
+                    " --first 3 --last 5 " + movie,
+                log, &out),
+            0)
+      << out;
+  EXPECT_NE(out.find("rendered 3 frames (3 to 5) of seq00_s01"), std::string::npos) << out;
+  EXPECT_TRUE(PathExists(tmp.Sub("a.png")));
+
+  // 4 of the whole 12-frame movie: frames 0, 3, 6 and 9.
+  ASSERT_EQ(RunHeadtrack("render --model " + tmp.Sub("model.htm") + " --out " + tmp.Sub("b.png") + " --frames 4 " + movie,
+                log, &out),
+            0)
+      << out;
+  EXPECT_NE(out.find("rendered 4 frames (0 to 9) of seq00_s01"), std::string::npos) << out;
+}
+
+}  // namespace
+}  // namespace headtrack
