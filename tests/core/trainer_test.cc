@@ -68,7 +68,9 @@ TEST(NegativeCopies, AMovieWithoutHeadlessFramesStillTeachesTheRoomWithThePerson
   EXPECT_EQ(without->summary().negative_representatives, 0);
   EXPECT_GT(with->summary().negative_representatives, 0);
   for (const Representative& r : with->representatives()) {
-    if (r.negative) EXPECT_TRUE(r.signature.window.empty());
+    if (r.negative) {
+      EXPECT_TRUE(r.signature.window.empty());
+    }
   }
 }
 

@@ -205,8 +205,15 @@ TEST(SoakTest, ManyStreamsWithDisconnectsReloadsAndTrainingStayErrorFreeBalanced
   for (std::thread& t : clients) t.join();
 
   // Every stream is freed, and the counts settle.
-  ASSERT_TRUE(WaitFor([&] { return ScrapeMetricSum(d->metrics_address, "headtrack_active_streams").value_or(-1) == 0; },
-                      std::chrono::seconds(30)));
+  double open_streams = -1;
+  ASSERT_TRUE(WaitFor(
+      [&] {
+        open_streams = ScrapeMetricSum(d->metrics_address, "headtrack_active_streams").value_or(-1);
+        return open_streams == 0;
+      },
+      std::chrono::seconds(30)))
+      << "headtrack_active_streams still " << open_streams << " (-1: no scrape) 30 s after every client ended; "
+      << counts.sessions.load() << " sessions";
   auto scraped = ScrapeMetricSum(d->metrics_address, "headtrack_frames_total");
   ASSERT_TRUE(scraped.ok()) << scraped.status();
   const double served = *scraped;
