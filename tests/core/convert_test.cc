@@ -1,7 +1,4 @@
 // Tests ConvertBiwiSequence() (core/biwi.h) and the `headtrack convert` command built on it.
-#include <sys/wait.h>
-
-#include <cstdlib>
 #include <string>
 #include <utility>
 #include <vector>
@@ -11,6 +8,7 @@
 #include "core/sequence.h"
 #include "gtest/gtest.h"
 #include "tests/core/biwi_test_util.h"
+#include "tests/core/cli_test_util.h"
 #include "tests/core/io_test_util.h"
 
 namespace headtrack {
@@ -139,21 +137,8 @@ TEST(ConvertBiwi, RefusesANonEmptyOutputDirectory) {
 
 // ---- the command line -----------------------------------------------------------------------------
 
-// Runs the built `headtrack` binary with `args`, returning its exit code; output goes to `log`.
-int RunHeadtrack(const std::string& args, const std::string& log) {
-  const std::string command = std::string(HEADTRACK_BIN_DIR) + "/headtrack " + args + " >" + log + " 2>&1";
-  const int status = std::system(command.c_str());
-  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-}
-
-class ConvertCommand : public ::testing::Test {
- protected:
-  void SetUp() override {
-    if (!PathExists(std::string(HEADTRACK_BIN_DIR) + "/headtrack")) {
-      GTEST_SKIP() << "the headtrack binary is not built";
-    }
-  }
-};
+using cli_test::RunHeadtrack;
+using ConvertCommand = cli_test::CommandTest;
 
 TEST_F(ConvertCommand, ConvertsAFolderAndExitsZero) {
   ScopedTempDir tmp;

@@ -1,14 +1,10 @@
 // Tests the `headtrack render` command end to end: a quick simulated movie, a model trained on it,
 // and the montage of a frame range.
-#include <sys/wait.h>
-
-#include <cstdlib>
-#include <fstream>
-#include <sstream>
 #include <string>
 
 #include "core/file_util.h"
 #include "gtest/gtest.h"
+#include "tests/core/cli_test_util.h"
 #include "tests/core/io_test_util.h"
 
 namespace headtrack {
@@ -16,26 +12,8 @@ namespace {
 
 using io_test::ScopedTempDir;
 
-// Runs the built `headtrack` binary with `args`; returns its exit code and leaves its output in
-// *output.
-int RunHeadtrack(const std::string& args, const std::string& log, std::string* output) {
-  const std::string command = std::string(HEADTRACK_BIN_DIR) + "/headtrack " + args + " >" + log + " 2>&1";
-  const int status = std::system(command.c_str());
-  std::ifstream in(log);
-  std::stringstream text;
-  text << in.rdbuf();
-  *output = text.str();
-  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-}
-
-class RenderCommand : public ::testing::Test {
- protected:
-  void SetUp() override {
-    if (!PathExists(std::string(HEADTRACK_BIN_DIR) + "/headtrack")) {
-      GTEST_SKIP() << "the headtrack binary is not built";
-    }
-  }
-};
+using cli_test::RunHeadtrack;
+using RenderCommand = cli_test::CommandTest;
 
 TEST_F(RenderCommand, SaysHowManyFramesItDrewAndWhichWhenTheRangeHoldsFewerThanAsked) {
   ScopedTempDir tmp;
