@@ -36,6 +36,9 @@ absl::Status TrackerOptions::Validate() const {
   if (!(min_foreground_fraction >= 0 && min_foreground_fraction < 1)) {
     return absl::InvalidArgumentError("min_foreground_fraction must be in [0, 1)");
   }
+  if (!(min_tracked_foreground_window_fraction >= 0 && min_tracked_foreground_window_fraction <= 1)) {
+    return absl::InvalidArgumentError("min_tracked_foreground_window_fraction must be in [0, 1]");
+  }
   if (!(lost_correlation > 0)) return absl::InvalidArgumentError("lost_correlation must be positive");
   if (!(acquire_correlation > 0 && acquire_correlation <= lost_correlation)) {
     return absl::InvalidArgumentError("acquire_correlation must be in (0, lost_correlation]");
@@ -144,8 +147,13 @@ absl::StatusOr<TrackResult> Tracker::TrackFrame(const DepthImage& frame, const I
     detail->times.total_us = Us(t0, Clock::now());
   };
 
-  if (seg.foreground_pixels < options_.min_foreground_fraction * W * H) {
-    finish_lost(TrackStatus::kNoPerson, 1.0 - seg.foreground_pixels / (options_.min_foreground_fraction * W * H + 1));
+  double min_foreground = options_.min_foreground_fraction * W * H;
+  if (guided && options_.min_tracked_foreground_window_fraction > 0) {
+    min_foreground = std::min(min_foreground, options_.min_tracked_foreground_window_fraction *
+                                                  previous_work_.width() * previous_work_.height());
+  }
+  if (seg.foreground_pixels < min_foreground) {
+    finish_lost(TrackStatus::kNoPerson, 1.0 - seg.foreground_pixels / (min_foreground + 1));
     result.confidence = 0.0;
     stamp(t2, t2, t2, t2);
     return result;

@@ -312,6 +312,36 @@ TEST(Tracker, TooLittleForegroundGivesNoPerson) {
   EXPECT_NE(r2->status, TrackStatus::kNoPerson);
 }
 
+TEST(Tracker, ARunningTrackKeepsAHeadSmallerThanTheForegroundFloorWhenItFillsHalfTheOldWindow) {
+  // The same 5 pixels, under a running track whose window (1 x 5 pixels) they fill: the floor is
+  // then min(5.12, 0.5 * 5) = 2.5 pixels, so the frame reaches the matcher.
+  DepthImage f = DepthImage::Zero(kSize, kSize);
+  f.block(6, 6, 5, 1).setConstant(1.0f);
+  const Window old_head{6, 6, 7, 11};
+  TrackerOptions o = HandOptions();
+  ASSERT_EQ(o.min_tracked_foreground_window_fraction, 0.5);
+  Tracker running(ThreeCandidateModel(), o);
+  running.SetPreviousWindow(old_head, kK, kSize, kSize);
+  TrackDetail detail;
+  auto r = running.Track(f, kK, 0, &detail);
+  ASSERT_TRUE(r.ok()) << r.status();
+  EXPECT_EQ(detail.foreground_pixels, 5);
+  EXPECT_NE(r->status, TrackStatus::kNoPerson);
+  EXPECT_FALSE(detail.candidates.empty());
+
+  // Without the lowered floor, or without a running track, the plain floor applies.
+  o.min_tracked_foreground_window_fraction = 0;
+  Tracker plain(ThreeCandidateModel(), o);
+  plain.SetPreviousWindow(old_head, kK, kSize, kSize);
+  auto p = plain.Track(f, kK);
+  ASSERT_TRUE(p.ok());
+  EXPECT_EQ(p->status, TrackStatus::kNoPerson);
+  Tracker fresh(ThreeCandidateModel(), HandOptions());
+  auto q = fresh.Track(f, kK);
+  ASSERT_TRUE(q.ok());
+  EXPECT_EQ(q->status, TrackStatus::kNoPerson);
+}
+
 TEST(Tracker, ReportsLostWhenTheCandidatesCorrelateBadly) {
   // A uniform 8x8 patch over rows and columns 0..7, where only the block's 4x4 corner lies: test
   // N_i = 4 on 16 pixels and 0 on 48, stored N_j = 1, so C = (16 * 3 + 48 * 1) / 64 = 1.5 > 0.6.
@@ -573,6 +603,11 @@ TEST(TrackerOptions, ValidateRejectsOutOfRangeValues) {
     o = TrackerOptions{};
     o.acquire_body_below_heights = heights;
     EXPECT_FALSE(o.Validate().ok()) << heights;
+  }
+  for (const double fraction : {-0.1, 1.1, std::nan("")}) {
+    o = TrackerOptions{};
+    o.min_tracked_foreground_window_fraction = fraction;
+    EXPECT_FALSE(o.Validate().ok()) << fraction;
   }
   o = TrackerOptions{};
   o.max_above_heights = -1;
