@@ -140,6 +140,9 @@ absl::Status TrainerOptions::Validate() const {
   if (!(min_foreground_fraction >= 0 && min_foreground_fraction < 1)) {
     return absl::InvalidArgumentError("min_foreground_fraction must be in [0, 1)");
   }
+  if (!(patch_margin_fraction >= 0 && patch_margin_fraction <= 1)) {
+    return absl::InvalidArgumentError("patch_margin_fraction must be in [0, 1]");
+  }
   if (threads < 0) return absl::InvalidArgumentError("threads must be >= 0");
   if (negative_stride < 0) return absl::InvalidArgumentError("negative_stride must be >= 0");
   for (const double f : scale_augment) {
@@ -160,12 +163,12 @@ std::string TrainerOptions::ToText() const {
       "distance.k1..k5=%g,%g,%g,%g,%g\nclustering.grid_px=%g\nclustering.depth_bin_m=%g\n"
       "clustering.initial_k_fraction=%g\nclustering.min_members=%d\nclustering.max_iterations=%d\n"
       "clustering.seed=%d\nlearn_no_head=%d\nnegative_stride=%d\nmirror=%d\nscale_augment=%s\n"
-      "min_foreground_fraction=%g\ndefault_head_dz_m=%g\n",
+      "min_foreground_fraction=%g\npatch_margin_fraction=%g\ndefault_head_dz_m=%g\n",
       working_width, working_height, s.near_m, s.far_m, s.connect_step_m, s.min_component_fraction,
       s.keep_depth_band_m, signature.k_depth_m, d.k1_mean, d.k2_stddev, d.k3_window, d.k4_rows, d.k5_cols,
       c.grid_px, c.depth_bin_m, c.initial_k_fraction, c.min_members, c.max_iterations, c.seed, learn_no_head,
       negative_stride, mirror, scale_augment.empty() ? "none" : absl::StrJoin(scale_augment, ","),
-      min_foreground_fraction, default_head_dz_m);
+      min_foreground_fraction, patch_margin_fraction, default_head_dz_m);
 }
 
 Intrinsics WorkingIntrinsics(int input_width, int input_height, const Intrinsics& in, int work_width,
@@ -342,7 +345,8 @@ absl::StatusOr<std::shared_ptr<const Model>> TrainModel(const std::vector<const 
         if (!out.visible) w = Window{};
         ComputeSignature(img, w, options.signature, &out.signature);
         if (!out.visible) continue;
-        out.patch = CutPatch(img, w);
+        const double mx = options.patch_margin_fraction * w.width(), my = options.patch_margin_fraction * w.height();
+        out.patch = CutPatch(img, Window{w.x0 - mx, w.y0 - my, w.x1 + mx, w.y1}.ClippedTo(W, H));
         const std::optional<float> surface = SurfaceDepth(img, w);
         out.surface_m = surface.value_or(0.f);
         out.bucket_depth_m = label.head ? label.head->z_m : surface.value_or(0.f);

@@ -59,6 +59,18 @@ struct TrainerOptions {
   // 0.6 on average (seed 1: 83.3 -> 81.9 %); the unseen median 3D error on seed 1 33.6 -> 25.6 mm.
   // 0.92 gained less, 0.85 and 0.8 gave more no-head windows; with {0.9, 1.1} the scan was worse.)
   std::vector<double> scale_augment = {0.88};
+  // The stored patch that candidates correlate over is the head window grown by this fraction of
+  // its width on the left and right and of its height at the top; the bottom stays at the chin.
+  // The ring around the head shows what the head stands out from: a head is surrounded by
+  // background or by the farther room, a round object on a shelf or a shelf's edge is not. And
+  // correlating only inside the window favoured candidates whose windows hug the face, so windows
+  // came out short. (Choice: 0.15 against 0 on the paper experiment, seeds 1 to 7: success at
+  // IoU >= 0.7 unseen 79.5 -> 82.2 % on average, the head scan 49.4 -> 53.4 %, seen 79.5 -> 78.9 %
+  // (seed 6 alone lost 6.2 points); no-head frames given a window 10.4 -> 4.6 %; the unseen median
+  // 3D error 27.9 -> 24.5 mm. 0.1 gave 79.7 / 81.2 / 53.1 % and 7.2 % no-head windows; 0.2 gave
+  // 78.5 / 81.6 / 53.0 % and 4.5 %. Growing the bottom as well was worse. Correlation reads about
+  // 1.5 times the pixels.)
+  double patch_margin_fraction = 0.15;
   // Surface-to-centre depth offset used when a label has no 3D centre: about half a head's depth.
   double default_head_dz_m = 0.09;
   // Worker threads for preprocessing and clustering; 0 means hardware concurrency.

@@ -126,6 +126,52 @@ TEST(ScaleAugment, LearnsHeadsOfTheScaledSizeAboutTheLabelledWindowsCentre) {
   EXPECT_GT((*scaled)->representatives().size(), (*plain)->representatives().size());
 }
 
+TEST(PatchMargin, StoredPatchesCoverTheHeadWindowGrownAtTheSidesAndTopButNotTheBottom) {
+  // Every labelled head is 10 x 12 working pixels on integer bounds, rows 14 to 26. A margin of
+  // 0.15 grows it by 1.5 columns on each side and 1.8 rows at the top: pixel bounds 14 x 14 from
+  // row 12. Without a margin the patch is the window itself.
+  const LabelledSequence seq = PersonWithShelf();
+  TrainerOptions o;
+  o.threads = 1;
+  o.negative_stride = 0;
+  o.learn_person_classifier = false;
+  o.segmentation.keep_depth_band_m = 0.5;
+  o.scale_augment.clear();
+  ASSERT_EQ(o.patch_margin_fraction, 0.15);
+  auto grown = TrainModel({&seq}, o);
+  o.patch_margin_fraction = 0;
+  auto plain = TrainModel({&seq}, o);
+  ASSERT_TRUE(grown.ok() && plain.ok()) << grown.status() << plain.status();
+  int heads = 0;
+  for (const Representative& r : (*grown)->representatives()) {
+    if (r.negative) continue;
+    ++heads;
+    const Window& w = r.signature.window;
+    EXPECT_EQ(r.patch.x0, static_cast<int>(std::floor(w.x0 - 1.5)));
+    EXPECT_EQ(r.patch.y0, 12);
+    EXPECT_EQ(r.patch.width, 14);
+    EXPECT_EQ(r.patch.height, 14);
+    // The ring holds what lies around the head: the background beside it.
+    EXPECT_EQ(r.patch.depth_m[0], 0.f);
+  }
+  EXPECT_GT(heads, 0);
+  for (const Representative& r : (*plain)->representatives()) {
+    if (r.negative) continue;
+    EXPECT_EQ(r.patch.x0, static_cast<int>(r.signature.window.x0));
+    EXPECT_EQ(r.patch.y0, 14);
+    EXPECT_EQ(r.patch.width, 10);
+    EXPECT_EQ(r.patch.height, 12);
+  }
+}
+
+TEST(PatchMargin, AMarginOutsideZeroToOneIsRejected) {
+  for (const double f : {-0.1, 1.5, std::nan("")}) {
+    TrainerOptions o;
+    o.patch_margin_fraction = f;
+    EXPECT_FALSE(o.Validate().ok()) << f;
+  }
+}
+
 TEST(ScaleAugment, FactorsOutsideHalfToTwiceOrEqualToOneAreRejected) {
   for (const double f : {0.4, 1.0, 2.5, std::nan("")}) {
     TrainerOptions o;
