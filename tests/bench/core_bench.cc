@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <map>
 #include <memory>
 #include <mutex>
@@ -235,6 +236,25 @@ void BM_Track(benchmark::State& state) {
   TrackMovies(state, HeldOutSequences(64, 64), ModelWith(static_cast<int>(state.range(0))));
 }
 BENCHMARK(BM_Track)->Apply(RepresentativeCounts)->Unit(benchmark::kMicrosecond);
+
+// The same at 1,443 representatives with patches that are the head windows themselves
+// (TrainerOptions::patch_margin_fraction = 0): what the ring around the head costs, in one run.
+void BM_TrackWithoutPatchMargin(benchmark::State& state) {
+  static const auto* model = new std::shared_ptr<const Model>([] {
+    std::vector<const LabelledSequence*> use;
+    for (const LabelledSequence& s : PaperSequences()) use.push_back(&s);
+    TrainerOptions o = BenchTrainerOptions(2);
+    o.patch_margin_fraction = 0;
+    auto trained = TrainModel(use, o);
+    if (!trained.ok()) {
+      std::fprintf(stderr, "train: %s\n", trained.status().ToString().c_str());
+      std::abort();
+    }
+    return GrowModel(**trained, kPaperRepresentatives, kGrowSeed);
+  }());
+  TrackMovies(state, HeldOutSequences(64, 64), *model);
+}
+BENCHMARK(BM_TrackWithoutPatchMargin)->Unit(benchmark::kMicrosecond);
 
 // End to end from larger inputs, reduced to the 64x64 working size (1,443 representatives).
 void BM_TrackInput(benchmark::State& state) {
