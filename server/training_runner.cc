@@ -267,6 +267,7 @@ absl::StatusOr<v1::TrainSummary> TrainingRunner::Run(TrainJob& job) {
   opt.clustering.seed = config.seed() > 0 ? config.seed() : 1;
   opt.mirror = !config.no_mirror();
   if (config.no_scale_augment()) opt.scale_augment.clear();
+  if (config.has_patch_margin_fraction()) opt.patch_margin_fraction = config.patch_margin_fraction();
   opt.threads = OrDefault(config.threads(), options_.default_threads);
   opt.clustering.threads = opt.threads;
   HT_RETURN_IF_ERROR(opt.Validate());

@@ -166,10 +166,12 @@ int RunRemoteTrain(const FlagParser& flags) {
   auto minm = flags.GetInt("min-members", 0);
   auto threads = flags.GetInt("threads", 0);
   auto seed = flags.GetInt("seed", 0);
-  for (const absl::Status& s :
-       {size.status(), grid.status(), bin.status(), minm.status(), threads.status(), seed.status()}) {
+  auto margin = flags.GetDouble("patch-margin", 0);
+  for (const absl::Status& s : {size.status(), grid.status(), bin.status(), minm.status(), threads.status(),
+                                seed.status(), margin.status()}) {
     if (!s.ok()) return Fail("train", s);
   }
+  if (flags.Has("patch-margin")) config.set_patch_margin_fraction(*margin);
   config.set_working_width_px(size->first);
   config.set_working_height_px(size->second);
   config.set_grid_px(*grid);

@@ -29,6 +29,8 @@ flags:
   --min-members N          smallest cluster kept (default 2)
   --no-mirror              do not also learn left-right mirrored frames
   --no-scale-augment       do not also learn copies of frames with the person 0.88 times as large
+  --patch-margin F         correlation patches reach F of the head window's size beyond its sides
+                           and top (default 0.15; 0: the window itself)
   --threads N              worker threads (default: all cores)
   --seed N                 k-means seed (default 1)
   --server HOST:PORT       train on a headtrackd server instead (sequence dirs are streamed))" HT_REMOTE_SECURITY_USAGE;
@@ -36,7 +38,7 @@ flags:
 int RunTrain(const std::vector<std::string>& args) {
   FlagParser flags;
   flags.Value("out").Value("working-size").Value("exclude-subject", true).Value("grid-px").Value("depth-bin-m");
-  flags.Value("min-members").Value("threads").Value("seed").Value("server").Value("model-name").Bool("no-mirror").Bool("no-scale-augment");
+  flags.Value("min-members").Value("threads").Value("seed").Value("server").Value("model-name").Value("patch-margin").Bool("no-mirror").Bool("no-scale-augment");
   DeclareRemoteSecurityFlags(flags);
   if (auto s = flags.Parse(args); !s.ok()) return Usage("train", std::string(s.message()), kUsage);
   if (flags.Has("server")) {
@@ -51,8 +53,9 @@ int RunTrain(const std::vector<std::string>& args) {
   auto minm = flags.GetInt("min-members", opt.clustering.min_members);
   auto threads = flags.GetInt("threads", 0);
   auto seed = flags.GetInt("seed", 1);
+  auto margin = flags.GetDouble("patch-margin", opt.patch_margin_fraction);
   for (const absl::Status& s : {size.status(), grid.status(), bin.status(), minm.status(), threads.status(),
-                                seed.status()}) {
+                                seed.status(), margin.status()}) {
     if (!s.ok()) return Usage("train", std::string(s.message()), kUsage);
   }
   opt.working_width = size->first;
@@ -64,6 +67,8 @@ int RunTrain(const std::vector<std::string>& args) {
   opt.threads = *threads;
   opt.mirror = !flags.GetBool("no-mirror");
   if (flags.GetBool("no-scale-augment")) opt.scale_augment.clear();
+  opt.patch_margin_fraction = *margin;
+  if (auto s = opt.Validate(); !s.ok()) return Usage("train", std::string(s.message()), kUsage);
 
   auto loaded = LoadSequences(flags.positionals(), "load");
   if (!loaded.ok()) return Fail("train", loaded.status());

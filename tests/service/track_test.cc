@@ -179,6 +179,35 @@ TEST(TrackServiceTest, TheTrainConfigsAugmentationSwitchesReachTheTrainer) {
   EXPECT_NE(counts[0], counts[2]);  // and so do the mirrored ones
 }
 
+TEST(TrackServiceTest, TheTrainConfigsPatchMarginReachesTheTrainerAndAnOutOfRangeOneIsRejected) {
+  // The model's stored training options say which margin it was trained with: the default when
+  // the field is unset, 0 when set to 0 (a set zero is not "unset").
+  ScratchDir dir;
+  const LabelledSequence& seq = QuickSequences()[1];
+  ASSERT_TRUE(SaveSequence(seq, dir.Sub("data/" + seq.name)).ok());
+  server::ServerOptions options = TestServerOptions(dir.Sub("repo"));
+  options.data_root = dir.Sub("data");
+  auto server = StartTestServer(options);
+  ASSERT_TRUE(server.ok()) << server.status();
+  auto c = client::Client::Create((*server)->grpc_address());
+  ASSERT_TRUE(c.ok());
+  v1::TrainConfig config;
+  config.set_model_name("m");
+  config.add_data_root_sequences(seq.name);
+  ASSERT_TRUE((*c)->Train(config, {}).ok());
+  config.set_patch_margin_fraction(0);
+  ASSERT_TRUE((*c)->Train(config, {}).ok());
+  auto first = (*c)->GetModel("m", 1), second = (*c)->GetModel("m", 2);
+  ASSERT_TRUE(first.ok() && second.ok()) << first.status() << second.status();
+  EXPECT_NE(first->training_options_text().find("\npatch_margin_fraction=0.15\n"), std::string::npos)
+      << first->training_options_text();
+  EXPECT_NE(second->training_options_text().find("\npatch_margin_fraction=0\n"), std::string::npos)
+      << second->training_options_text();
+
+  config.set_patch_margin_fraction(1.5);
+  EXPECT_EQ((*c)->Train(config, {}).status().code(), absl::StatusCode::kInvalidArgument);
+}
+
 TEST(TrackServiceTest, CancellingTrainingPublishesNothing) {
   ScratchDir dir;
   const LabelledSequence& seq = QuickSequences()[0];
