@@ -55,11 +55,11 @@ struct TrackerOptions {
   // Fewer foreground pixels than this fraction of the working image: status no_person.
   double min_foreground_fraction = 0.02;
   // While tracking, that floor is lowered to this fraction of the previous window's area (0: it is
-  // not lowered). A head
-  // alone (a chair back hides the torso, the torso is split off at the neck) covers only 1.5 to 2 %
-  // of a 64x64 picture, and guided segmentation keeps just its component. (On seeds 1 to 7, 0.5
-  // against the plain floor: success at IoU >= 0.7 seen +0.0 to +1.9 points, mean 78.6 -> 79.5 %;
-  // unseen +0.0 to +0.3; the head scan +0.0 to +2.7; no-head windows unchanged on every seed.)
+  // not lowered). A head alone (a chair back hides the torso, the torso is split off at the neck)
+  // covers only 1.5 to 2 % of a 64x64 picture, and guided segmentation keeps just its component.
+  // (On seeds 1 to 7, 0.5 against the plain floor: success at IoU >= 0.7 seen +0.0 to +1.9
+  // points, mean 78.6 -> 79.5 %; unseen +0.0 to +0.3; the head scan +0.0 to +2.7; no-head windows
+  // unchanged on every seed.)
   double min_tracked_foreground_window_fraction = 0.5;
   // When even the best candidate's C exceeds this, the head is reported lost.
   double lost_correlation = 0.5;

@@ -68,8 +68,9 @@ struct TrainerOptions {
   // IoU >= 0.7 unseen 79.5 -> 82.2 % on average, the head scan 49.4 -> 53.4 %, seen 79.5 -> 78.9 %
   // (seed 6 alone lost 6.2 points); no-head frames given a window 10.4 -> 4.6 %; the unseen median
   // 3D error 27.9 -> 24.5 mm. 0.1 gave 79.7 / 81.2 / 53.1 % and 7.2 % no-head windows; 0.2 gave
-  // 78.5 / 81.6 / 53.0 % and 4.5 %. Growing the bottom as well was worse. Correlation reads about
-  // 1.5 times the pixels.)
+  // 78.5 / 81.6 / 53.0 % and 4.5 %. Growing the bottom as well was worse. A patch holds about
+  // 1.3 x 1.15 = 1.5 times the pixels; the early abandon keeps the measured cost lower: see
+  // BENCHMARKS.md, "The patch ring's cost".)
   double patch_margin_fraction = 0.15;
   // Surface-to-centre depth offset used when a label has no 3D centre: about half a head's depth.
   double default_head_dz_m = 0.09;
