@@ -385,7 +385,7 @@ Alignment AlignPatchCoarseToFine(const DepthImage& image, const Patch& stored, i
 // CorrelationBelow): the chosen shift and its correlation are those of evaluating every shift to the
 // end. Abandoned values are never cached; the sub-pixel parabola gets exact ones.
 
-Alignment AlignPatch(const CorrelationFrame& frame, const Patch& stored, int radius) {
+Alignment AlignPatch(const CorrelationFrame& frame, const Patch& stored, int radius, float give_up_at) {
   thread_local std::vector<float> scratch;
   PreparedPatch prepared;
   Prepare(stored, &scratch, &prepared);
@@ -395,20 +395,30 @@ Alignment AlignPatch(const CorrelationFrame& frame, const Patch& stored, int rad
   };
   const int side = 2 * radius + 1;
   float grid[33 * 33];
+  // Until a shift beats give_up_at, the bound is give_up_at itself; without one, the search starts
+  // from no shift, whatever its C.
   Alignment best;
-  best.correlation = exact_at(0, 0);
+  const float unshifted = CorrelationBelow(frame, stored, stored_sum, &prepared, 0, 0, give_up_at);
+  best.correlation = unshifted;
+  bool found = give_up_at == kNoBound || unshifted < give_up_at;
   for (int dy = -radius; dy <= radius; ++dy) {
     for (int dx = -radius; dx <= radius; ++dx) {
-      const float bound = best.correlation - 1e-6f;
-      const float c = (dx == 0 && dy == 0) ? best.correlation
+      const float bound = found ? best.correlation - 1e-6f : give_up_at;
+      const float c = (dx == 0 && dy == 0) ? unshifted
                                            : CorrelationBelow(frame, stored, stored_sum, &prepared, dx, dy, bound);
       grid[(dy + radius) * side + dx + radius] = c;
       if (c < bound) {
         best.dx = dx;
         best.dy = dy;
         best.correlation = c;
+        found = true;
       }
     }
+  }
+  if (!found) {
+    Alignment none;
+    none.gave_up = true;
+    return none;
   }
   auto exact = [&](int dx, int dy) {
     float& g = grid[(dy + radius) * side + dx + radius];
@@ -424,8 +434,8 @@ Alignment AlignPatch(const CorrelationFrame& frame, const Patch& stored, int rad
   return best;
 }
 
-Alignment AlignPatchCoarseToFine(const CorrelationFrame& frame, const Patch& stored, int radius) {
-  if (radius < 2) return AlignPatch(frame, stored, radius);
+Alignment AlignPatchCoarseToFine(const CorrelationFrame& frame, const Patch& stored, int radius, float give_up_at) {
+  if (radius < 2) return AlignPatch(frame, stored, radius, give_up_at);
   thread_local std::vector<float> scratch;
   PreparedPatch prepared;
   Prepare(stored, &scratch, &prepared);
@@ -434,33 +444,49 @@ Alignment AlignPatchCoarseToFine(const CorrelationFrame& frame, const Patch& sto
     return CorrelationBelow(frame, stored, stored_sum, &prepared, dx, dy, kAbandoned);
   };
   const int side = 2 * radius + 1;
+  // Not evaluated yet, or abandoned (which a shift stays, as the bound only falls).
+  constexpr float kNotYet = -1.f, kGaveUp = -2.f;
   float grid[33 * 33];
-  std::fill(grid, grid + side * side, -1.f);  // -1: not evaluated to the end yet
+  std::fill(grid, grid + side * side, kNotYet);
   auto at = [&](int dx, int dy) {
     float& g = grid[(dy + radius) * side + dx + radius];
     if (g < 0.f) g = exact_at(dx, dy);
     return g;
   };
+  // Until a shift beats give_up_at, the bound is give_up_at itself; without one, the search starts
+  // from no shift, whatever its C.
   Alignment best;
-  best.correlation = at(0, 0);
+  best.correlation = CorrelationBelow(frame, stored, stored_sum, &prepared, 0, 0, give_up_at);
+  grid[radius * side + radius] = best.correlation == kAbandoned ? kGaveUp : best.correlation;
+  bool found = give_up_at == kNoBound || best.correlation < give_up_at;
   auto consider = [&](int dx, int dy) {
     if (dx < -radius || dx > radius || dy < -radius || dy > radius) return;
-    const float bound = best.correlation - 1e-6f;
+    const float bound = found ? best.correlation - 1e-6f : give_up_at;
     float& g = grid[(dy + radius) * side + dx + radius];
+    if (g == kGaveUp) return;
     float c = g;
-    if (c < 0.f) {
+    if (c == kNotYet) {
       c = CorrelationBelow(frame, stored, stored_sum, &prepared, dx, dy, bound);
-      if (c == kAbandoned) return;
+      if (c == kAbandoned) {
+        g = kGaveUp;
+        return;
+      }
       g = c;
     }
     if (c < bound) {
       best.dx = dx;
       best.dy = dy;
       best.correlation = c;
+      found = true;
     }
   };
   for (int dy = -(radius / 2) * 2; dy <= radius; dy += 2) {
     for (int dx = -(radius / 2) * 2; dx <= radius; dx += 2) consider(dx, dy);
+  }
+  if (!found) {
+    Alignment none;
+    none.gave_up = true;
+    return none;
   }
   const int cx = best.dx, cy = best.dy;
   for (int dy = -1; dy <= 1; ++dy) {

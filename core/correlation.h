@@ -4,6 +4,7 @@
 #ifndef HEADTRACK_CORE_CORRELATION_H_
 #define HEADTRACK_CORE_CORRELATION_H_
 
+#include <limits>
 #include <vector>
 
 #include "core/types.h"
@@ -72,16 +73,26 @@ struct Alignment {
   // Sub-pixel refinement of the shift: a parabola through C at the best shift and its two
   // neighbours along each axis (0 at the search border or on a flat minimum); |sub| <= 0.5.
   float sub_dx = 0, sub_dy = 0;
+  // Only with a finite `give_up_at`: no shift searched correlated below it, so the search stopped
+  // (the other fields then hold their defaults).
+  bool gave_up = false;
 };
+inline constexpr float kNoBound = std::numeric_limits<float>::infinity();
 Alignment AlignPatch(const DepthImage& image, const Patch& stored, int radius);
-Alignment AlignPatch(const CorrelationFrame& frame, const Patch& stored, int radius);
+// `give_up_at`: shifts are searched for a C below this only; when none has one, the result has
+// gave_up set. Otherwise the result is the one without a bound, except that a shift whose C is
+// within 1e-6 of the one it replaces may be ranked differently (both ignore smaller gains).
+Alignment AlignPatch(const CorrelationFrame& frame, const Patch& stored, int radius, float give_up_at = kNoBound);
 
 // A faster search for the same: shifts on a grid of step 2 first, then the 8 neighbours of the
 // best one. About 2.5x fewer evaluations at radius 4; it can miss a minimum narrower than 2 px.
 // Both searches stop evaluating a shift once it can no longer beat the best one; what they return
-// is what evaluating every shift to the end would give, bit for bit.
+// is what evaluating every shift to the end would give, bit for bit. With a finite `give_up_at`,
+// this one gives up when no shift of the coarse grid correlates below it, without trying the fine
+// step.
 Alignment AlignPatchCoarseToFine(const DepthImage& image, const Patch& stored, int radius);
-Alignment AlignPatchCoarseToFine(const CorrelationFrame& frame, const Patch& stored, int radius);
+Alignment AlignPatchCoarseToFine(const CorrelationFrame& frame, const Patch& stored, int radius,
+                                 float give_up_at = kNoBound);
 
 }  // namespace headtrack
 

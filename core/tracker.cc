@@ -33,6 +33,9 @@ absl::Status TrackerOptions::Validate() const {
   if (!(candidate_ratio >= 1)) return absl::InvalidArgumentError("candidate_ratio must be >= 1");
   if (!(k6 >= 0 && k7 >= 0)) return absl::InvalidArgumentError("k6 and k7 must be >= 0");
   if (!(weight_epsilon > 0)) return absl::InvalidArgumentError("weight_epsilon must be positive");
+  if (!(drop_correlation_ratio == 0 || drop_correlation_ratio >= 1)) {
+    return absl::InvalidArgumentError("drop_correlation_ratio must be 0 (off) or >= 1");
+  }
   if (!(min_foreground_fraction >= 0 && min_foreground_fraction < 1)) {
     return absl::InvalidArgumentError("min_foreground_fraction must be in [0, 1)");
   }
@@ -178,7 +181,8 @@ absl::StatusOr<TrackResult> Tracker::TrackFrame(const DepthImage& frame, const I
     return result;
   }
 
-  // Candidates: the n best, without those far worse than the best.
+  // Candidates: the n best, without those far worse than the best, and without those that cannot
+  // correlate within drop_correlation_ratio of the best C before them.
   const float best_d = match.best.front().distance;
   const auto& reps = model_->representatives();
   struct Scored {
@@ -189,13 +193,30 @@ absl::StatusOr<TrackResult> Tracker::TrackFrame(const DepthImage& frame, const I
   };
   Scored scored[256];
   int count = 0;
+  struct Dropped {
+    int rep;
+    double d;
+    float bound;
+  };
+  Dropped dropped[256];
+  int dropped_count = 0;
   frame_.Reset(work_);
   double best_c = kNoCorrelation;
+  const bool may_drop = options_.mode == InterpolationMode::kFull && options_.drop_correlation_ratio > 0;
+  bool aligned_one = false;  // the first candidate is aligned without a bound
   for (const Match& m : match.best) {
     if (m.distance > options_.candidate_ratio * best_d + 1e-6) break;
+    const float give_up_at =
+        may_drop && aligned_one ? static_cast<float>(options_.drop_correlation_ratio * best_c) : kNoBound;
+    const Patch& patch = reps[m.representative].patch;
     const Alignment a = options_.coarse_to_fine
-                            ? AlignPatchCoarseToFine(frame_, reps[m.representative].patch, options_.align_radius_px)
-                            : AlignPatch(frame_, reps[m.representative].patch, options_.align_radius_px);
+                            ? AlignPatchCoarseToFine(frame_, patch, options_.align_radius_px, give_up_at)
+                            : AlignPatch(frame_, patch, options_.align_radius_px, give_up_at);
+    if (a.gave_up) {
+      dropped[dropped_count++] = Dropped{m.representative, m.distance, give_up_at};
+      continue;
+    }
+    aligned_one = true;
     best_c = std::min<double>(best_c, a.correlation);
     const Representative& rep = reps[m.representative];
     Window proposal = Shifted(rep.signature.window, a.dx + (options_.subpixel ? a.sub_dx : 0.f),
@@ -256,6 +277,10 @@ absl::StatusOr<TrackResult> Tracker::TrackFrame(const DepthImage& frame, const I
     for (int i = 0; i < count; ++i) {
       detail->candidates.push_back(Candidate{scored[i].rep, scored[i].d, scored[i].c, scored[i].w,
                                              mapping_->WorkToInput(scored[i].window)});
+    }
+    for (int i = 0; i < dropped_count; ++i) {
+      detail->candidates.push_back(Candidate{dropped[i].rep, dropped[i].d, dropped[i].bound, 0.0,
+                                             mapping_->WorkToInput(reps[dropped[i].rep].signature.window), true});
     }
   };
   const double limit = was_tracking_ ? options_.lost_correlation : options_.acquire_correlation;

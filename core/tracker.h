@@ -39,6 +39,16 @@ struct TrackerOptions {
   // subjects, IoU >= 0.7: 78.8 % with 48 candidates and K7 = 8 against 72.6 % with 8 and K7 = 4).
   double k6 = 1.0;
   double k7 = 8.0;
+  // A candidate whose alignment finds no shift of the coarse grid with C below this many times the
+  // smallest C of the candidates before it is dropped (weight 0) without finishing its search.
+  // The candidates come in order of D, so its weight would be at most ratio^-K7 times that
+  // candidate's (2.5^-8 = 0.07 % with the defaults), unless the fine step found a C below the
+  // bound that the coarse grid missed. Only in InterpolationMode::kFull; 0 turns it off, and every
+  // candidate is then aligned to the end. (Choice: on the paper experiment, seeds 1 to 7, 2.5 moved
+  // success at IoU >= 0.7 by -0.1 to +0.3 points per seed seen, 0.0 unseen and -0.3 to +0.5 on
+  // the head scan, and cut the instructions of a frame by 14 %; 2 cut 18 % but cost 0.3 points
+  // seen and 0.4 unseen on average; 3 cut 10 %.)
+  double drop_correlation_ratio = 2.5;
   // Guards D and C away from zero in the weights.
   double weight_epsilon = 1e-3;
   InterpolationMode mode = InterpolationMode::kFull;
@@ -133,6 +143,9 @@ struct Candidate {
   double correlation = 0;  // C
   double weight = 0;       // normalized interpolation weight
   Window window;           // input pixels
+  // Dropped by TrackerOptions::drop_correlation_ratio: weight 0, the window is the unshifted one,
+  // and `correlation` is the bound it did not get below (its C is at least that).
+  bool dropped = false;
 };
 
 struct StageTimes {

@@ -194,12 +194,12 @@ BENCHMARK(BM_Interpolation);
 // Tracks the movies frame after frame (state carries over, as in a stream) and reports the
 // tracker's own stage times as per-frame means.
 void TrackMovies(benchmark::State& state, const std::vector<LabelledSequence>& movies,
-                 std::shared_ptr<const Model> model) {
-  Tracker tracker(std::move(model));
+                 std::shared_ptr<const Model> model, const TrackerOptions& options = {}) {
+  Tracker tracker(std::move(model), options);
   TrackDetail detail;
   StageTimes sum;
   size_t movie = 0, frame = 0;
-  int64_t tracking = 0, candidates = 0;
+  int64_t tracking = 0, candidates = 0, dropped = 0;
   for (auto _ : state) {
     if (frame == movies[movie].frames.size()) {
       frame = 0;
@@ -210,6 +210,7 @@ void TrackMovies(benchmark::State& state, const std::vector<LabelledSequence>& m
     auto r = tracker.Track(s.frames[frame++], s.info.intrinsics, 0, &detail);
     tracking += r.ok() && r->status == TrackStatus::kTracking;
     candidates += static_cast<int64_t>(detail.candidates.size());
+    for (const Candidate& c : detail.candidates) dropped += c.dropped;
     sum.reduce_us += detail.times.reduce_us;
     sum.segment_us += detail.times.segment_us;
     sum.match_us += detail.times.match_us;
@@ -229,6 +230,8 @@ void TrackMovies(benchmark::State& state, const std::vector<LabelledSequence>& m
   state.counters["tracking_fraction"] = C(static_cast<double>(tracking), C::kAvgIterations);
   // Candidates correlated per frame (on average over all frames, lost ones included).
   state.counters["candidates"] = C(static_cast<double>(candidates), C::kAvgIterations);
+  // Of those, the ones dropped by TrackerOptions::drop_correlation_ratio.
+  state.counters["dropped"] = C(static_cast<double>(dropped), C::kAvgIterations);
 }
 
 // The whole per-frame Track of 64x64 held-out frames against models of each size.
@@ -255,6 +258,15 @@ void BM_TrackWithoutPatchMargin(benchmark::State& state) {
   TrackMovies(state, HeldOutSequences(64, 64), *model);
 }
 BENCHMARK(BM_TrackWithoutPatchMargin)->Unit(benchmark::kMicrosecond);
+
+// The same at 1,443 representatives with every candidate aligned to the end
+// (TrackerOptions::drop_correlation_ratio = 0): what dropping the ones that cannot weigh saves.
+void BM_TrackWithoutDropping(benchmark::State& state) {
+  TrackerOptions o;
+  o.drop_correlation_ratio = 0;
+  TrackMovies(state, HeldOutSequences(64, 64), ModelWith(kPaperRepresentatives), o);
+}
+BENCHMARK(BM_TrackWithoutDropping)->Unit(benchmark::kMicrosecond);
 
 // End to end from larger inputs, reduced to the 64x64 working size (1,443 representatives).
 void BM_TrackInput(benchmark::State& state) {

@@ -151,6 +151,22 @@ TEST(Correlation, AlignPatchRefinesTowardTheLowerNeighbour) {
   EXPECT_NEAR(a.sub_dx, 0.5f * (1.0f / 3.0f - 1.0f / 6.6f) / (1.0f / 3.0f + 1.0f / 6.6f), 1e-5);
 }
 
+TEST(Correlation, AlignPatchRefinesWithTheUnshiftedCorrelationWhenAnEarlierShiftWins) {
+  // The test above moved one pixel left: now shift -1 matches exactly (C = 0) and comes before
+  // shift 0 in the search, whose C (0.1515) the parabola needs: vertex 0.5 * (1/3 - 0.1515) /
+  // (1/3 + 0.1515) = 0.1875 to the right of -1.
+  DepthImage img = DepthImage::Zero(1, 12);
+  for (int c = 2; c < 8; ++c) img(0, c) = 1.0f;
+  img(0, 8) = 0.5f;
+  const Patch p = MakePatch(3, 0, 6, 1, std::vector<float>(6, 1.0f));
+  EXPECT_NEAR(PatchCorrelationAt(img, p, 0, 0), 1.0f / 6.6f, 1e-6);
+  EXPECT_NEAR(PatchCorrelationAt(img, p, -2, 0), 1.0f / 3.0f, 1e-6);
+  const Alignment a = AlignPatch(img, p, 2);
+  EXPECT_EQ(a.dx, -1);
+  EXPECT_NEAR(a.correlation, 0.0f, 1e-6);
+  EXPECT_NEAR(a.sub_dx, 0.5f * (1.0f / 3.0f - 1.0f / 6.6f) / (1.0f / 3.0f + 1.0f / 6.6f), 1e-5);
+}
+
 TEST(Correlation, CoarseToFineAlignmentFindsTheSameKnownShifts) {
   const Patch p = CutPatch(Bump(5, 5), Window{1, 1, 10, 10});
   const Alignment a = AlignPatchCoarseToFine(Bump(7, 4), p, 3);  // (+2, -1)
@@ -227,10 +243,11 @@ Alignment AlignPatchReference(const CorrelationFrame& frame, const Patch& stored
   const int side = 2 * radius + 1;
   std::vector<float> grid(side * side);
   Alignment best;
-  best.correlation = PatchCorrelationAt(frame, stored, stored_sum, 0, 0);
+  const float unshifted = PatchCorrelationAt(frame, stored, stored_sum, 0, 0);
+  best.correlation = unshifted;
   for (int dy = -radius; dy <= radius; ++dy) {
     for (int dx = -radius; dx <= radius; ++dx) {
-      const float c = (dx == 0 && dy == 0) ? best.correlation : PatchCorrelationAt(frame, stored, stored_sum, dx, dy);
+      const float c = (dx == 0 && dy == 0) ? unshifted : PatchCorrelationAt(frame, stored, stored_sum, dx, dy);
       grid[(dy + radius) * side + dx + radius] = c;
       if (c < best.correlation - 1e-6f) {
         best.dx = dx;
@@ -361,6 +378,42 @@ TEST(Correlation, AbandoningSearchesChooseTheSameShiftsAndValuesAsTheExhaustiveO
   // The cases exercise what they should: many non-zero shifts and sub-pixel refinements.
   EXPECT_GT(shifted, 1000);
   EXPECT_GT(refined, 500);
+}
+
+// The smallest C over the shifts a search tries first: every shift (step 1), or the coarse grid.
+float SmallestOnGrid(const CorrelationFrame& frame, const Patch& stored, int radius, int step) {
+  const double sum = PatchSumReference(stored);
+  const int first = -(radius / step) * step;
+  float best = PatchCorrelationAt(frame, stored, sum, 0, 0);
+  for (int dy = first; dy <= radius; dy += step) {
+    for (int dx = first; dx <= radius; dx += step) best = std::min(best, PatchCorrelationAt(frame, stored, sum, dx, dy));
+  }
+  return best;
+}
+
+TEST(Correlation, BoundedSearchesGiveUpBelowNoShiftAndOtherwiseMatchTheUnboundedOnesOnRandomPatches) {
+  std::mt19937 rng(12);
+  for (int trial = 0; trial < 2000; ++trial) {
+    const AlignmentCase k = RandomAlignmentCase(&rng, trial);
+    const CorrelationFrame frame(k.image);
+    const float full_min = SmallestOnGrid(frame, k.patch, k.radius, 1);
+    // Below radius 2 the coarse search is the full one.
+    const float coarse_min = SmallestOnGrid(frame, k.patch, k.radius, k.radius < 2 ? 1 : 2);
+    // No shift is below its own minimum: both give up.
+    EXPECT_TRUE(AlignPatch(frame, k.patch, k.radius, full_min).gave_up) << "trial " << trial;
+    EXPECT_TRUE(AlignPatchCoarseToFine(frame, k.patch, k.radius, coarse_min).gave_up) << "trial " << trial;
+    // A bound above it changes nothing.
+    const Alignment full = AlignPatch(frame, k.patch, k.radius);
+    const Alignment full_bounded = AlignPatch(frame, k.patch, k.radius, 1.5f * full_min + 1e-3f);
+    EXPECT_FALSE(full_bounded.gave_up) << "trial " << trial;
+    ExpectSameAlignment(full_bounded, full, trial);
+    const Alignment coarse = AlignPatchCoarseToFine(frame, k.patch, k.radius);
+    const Alignment coarse_bounded =
+        AlignPatchCoarseToFine(frame, k.patch, k.radius, 1.5f * coarse_min + 1e-3f);
+    EXPECT_FALSE(coarse_bounded.gave_up) << "trial " << trial;
+    ExpectSameAlignment(coarse_bounded, coarse, trial);
+    if (HasFailure()) break;
+  }
 }
 
 }  // namespace

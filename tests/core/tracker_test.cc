@@ -99,6 +99,7 @@ TrackerOptions HandOptions(InterpolationMode mode = InterpolationMode::kFull) {
   o.weight_epsilon = 1e-3;
   o.mode = mode;
   o.align_radius_px = 0;  // fixed windows: the paper's method, hand-computable
+  o.drop_correlation_ratio = 0;  // every candidate weighted, as the paper does
   o.subpixel = true;
   o.depth_scaling = false;
   o.min_foreground_fraction = 0.02;
@@ -256,6 +257,45 @@ TEST(Tracker, DropsCandidatesWorseThanTheRatioOfTheBest) {
   EXPECT_EQ(detail.candidates[1].representative, 1);
   // 121 and 50/3 out of 413/3.
   EXPECT_NEAR(detail.candidates[0].weight, 363.0 / 413, 1e-6);
+}
+
+TEST(Tracker, DropsACandidateThatCannotCorrelateBelowTheRatioTimesTheBestOneBeforeIt) {
+  TrackerOptions o = HandOptions(InterpolationMode::kFull);
+  o.drop_correlation_ratio = 2.5;  // bound 2.5 / 11 = 0.227: C = 1/5 stays, C = 1/3 is dropped
+  Tracker tracker(ThreeCandidateModel(), o);
+  TrackDetail detail;
+  auto r = tracker.Track(BlockFrame(), kK, 0, &detail);
+  ASSERT_TRUE(r.ok()) << r.status();
+  ASSERT_EQ(r->status, TrackStatus::kTracking);
+  ASSERT_EQ(detail.candidates.size(), 3u);
+  EXPECT_FALSE(detail.candidates[0].dropped);
+  EXPECT_FALSE(detail.candidates[1].dropped);
+  const Candidate& gone = detail.candidates[2];
+  EXPECT_TRUE(gone.dropped);
+  EXPECT_EQ(gone.representative, 2);
+  EXPECT_EQ(gone.weight, 0.0);
+  EXPECT_NEAR(gone.correlation, 2.5 / 11, 1e-6);  // the bound it did not get below
+  EXPECT_EQ(gone.window.x0, 5);                    // its own window, unshifted
+  EXPECT_EQ(gone.window.y1, 13);
+  // The two left share the weight: 121 and 50/3 out of 413/3.
+  EXPECT_NEAR(detail.candidates[0].weight, 363.0 / 413, 1e-6);
+  EXPECT_NEAR(detail.candidates[1].weight, 50.0 / 413, 1e-6);
+  EXPECT_NEAR(r->window.x0, 1289.0 / 413, 1e-5);  // (3*363 + 4*50) / 413
+
+  // A ratio the worst one gets below (4 / 11 > 1/3), or the ablation without the correlation term,
+  // keeps all three.
+  o.drop_correlation_ratio = 4;
+  Tracker loose(ThreeCandidateModel(), o);
+  ASSERT_TRUE(loose.Track(BlockFrame(), kK, 0, &detail).ok());
+  ASSERT_EQ(detail.candidates.size(), 3u);
+  EXPECT_FALSE(detail.candidates[2].dropped);
+  EXPECT_GT(detail.candidates[2].weight, 0.0);
+  TrackerOptions without = HandOptions(InterpolationMode::kWithoutCorrelation);
+  without.drop_correlation_ratio = 2.5;
+  Tracker ablation(ThreeCandidateModel(), without);
+  ASSERT_TRUE(ablation.Track(BlockFrame(), kK, 0, &detail).ok());
+  ASSERT_EQ(detail.candidates.size(), 3u);
+  EXPECT_FALSE(detail.candidates[2].dropped);
 }
 
 TEST(Tracker, UsesThePreviousWindowInTheDistanceAfterTheFirstFrame) {
@@ -599,6 +639,13 @@ TEST(TrackerOptions, ValidateRejectsOutOfRangeValues) {
   o = TrackerOptions{};
   o.max_candidates = 0;
   EXPECT_FALSE(o.Validate().ok());
+  for (const double ratio : {0.5, -1.0, std::nan("")}) {
+    o = TrackerOptions{};
+    o.drop_correlation_ratio = ratio;
+    EXPECT_FALSE(o.Validate().ok()) << ratio;
+  }
+  o.drop_correlation_ratio = 0;
+  EXPECT_TRUE(o.Validate().ok());
   for (const double heights : {-1.0, 17.0, std::nan("")}) {
     o = TrackerOptions{};
     o.acquire_body_below_heights = heights;
