@@ -98,6 +98,10 @@ int RunRemoteTrack(const FlagParser& flags) {
     return Fail("track",
                 absl::InvalidArgumentError("--mode is not available with --server (the server tracks in full mode)"));
   }
+  if (flags.Has("drop-ratio")) {
+    return Fail("track", absl::InvalidArgumentError(
+                             "--drop-ratio is not available with --server (the server uses its default)"));
+  }
   auto reader = SequenceReader::Open(flags.positionals()[0]);
   if (!reader.ok()) return Fail("track", reader.status());
   const SequenceInfo& info = reader->info();

@@ -17,6 +17,14 @@ absl::StatusOr<TrackerOptions> TrackerOptionsFromFlags(const FlagParser& flags) 
   } else {
     return absl::InvalidArgumentError(absl::StrCat("--mode must be full, nearest or no-correlation, got '", mode, "'"));
   }
+  if (flags.Has("drop-ratio")) {
+    const absl::StatusOr<double> ratio = flags.GetDouble("drop-ratio", o.drop_correlation_ratio);
+    if (!ratio.ok()) return ratio.status();
+    o.drop_correlation_ratio = *ratio;
+    if (absl::Status s = o.Validate(); !s.ok()) {
+      return absl::InvalidArgumentError(absl::StrCat("--drop-ratio must be 0 (off) or at least 1, got ", *ratio));
+    }
+  }
   return o;
 }
 

@@ -1,0 +1,43 @@
+// Tests the `headtrack track` command's tracker flags end to end: a quick simulated movie, a model
+// trained on it, and the --drop-ratio values it accepts and refuses.
+#include <string>
+
+#include "core/file_util.h"
+#include "gtest/gtest.h"
+#include "tests/core/cli_test_util.h"
+#include "tests/core/io_test_util.h"
+
+namespace headtrack {
+namespace {
+
+using io_test::ScopedTempDir;
+
+using cli_test::RunHeadtrack;
+using TrackCommand = cli_test::CommandTest;
+
+TEST_F(TrackCommand, TracksWithoutDroppingAtADropRatioOfZeroAndRefusesOneBetweenZeroAndOne) {
+  ScopedTempDir tmp;
+  const std::string log = tmp.Sub("log.txt");
+  std::string out;
+  ASSERT_EQ(RunHeadtrack("simulate --preset quick --frames 12 --sequences 1 --out " + tmp.Sub("movies"), log, &out), 0) << out;
+  const std::string movie = tmp.Sub("movies") + "/seq00_s01";
+  ASSERT_EQ(RunHeadtrack("train --out " + tmp.Sub("model.htm") + " " + movie, log, &out), 0) << out;
+  const std::string track = "track --model " + tmp.Sub("model.htm") + " --out ";
+
+  ASSERT_EQ(RunHeadtrack(track + tmp.Sub("exact.csv") + " --drop-ratio 0 " + movie, log, &out), 0) << out;
+  EXPECT_TRUE(PathExists(tmp.Sub("exact.csv")));
+
+  EXPECT_NE(RunHeadtrack(track + tmp.Sub("bad.csv") + " --drop-ratio 0.5 " + movie, log, &out), 0);
+  EXPECT_NE(out.find("--drop-ratio must be 0 (off) or at least 1, got 0.5"), std::string::npos) << out;
+  EXPECT_FALSE(PathExists(tmp.Sub("bad.csv")));
+
+  EXPECT_NE(RunHeadtrack(track + tmp.Sub("bad.csv") + " --drop-ratio many " + movie, log, &out), 0);
+  EXPECT_NE(out.find("drop-ratio"), std::string::npos) << out;
+
+  // A server tracks with its own options, so the flag is refused before connecting.
+  EXPECT_NE(RunHeadtrack("track --server 127.0.0.1:1 --out " + tmp.Sub("bad.csv") + " --drop-ratio 3 " + movie, log, &out), 0);
+  EXPECT_NE(out.find("--drop-ratio is not available with --server"), std::string::npos) << out;
+}
+
+}  // namespace
+}  // namespace headtrack
