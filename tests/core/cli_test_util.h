@@ -33,6 +33,16 @@ inline int RunHeadtrack(const std::string& args, const std::string& log, std::st
   return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
 }
 
+// Simulates a quick 12-frame movie under `dir` and trains a model on it: the movie's directory in
+// *movie, the model's path in *model. False when either command fails; `log` then holds why.
+inline bool SimulateAndTrainQuick(const std::string& dir, const std::string& log, std::string* movie,
+                                  std::string* model) {
+  if (RunHeadtrack("simulate --preset quick --frames 12 --sequences 1 --out " + dir + "/movies", log) != 0) return false;
+  *movie = dir + "/movies/seq00_s01";
+  *model = dir + "/model.htm";
+  return PathExists(*movie) && RunHeadtrack("train --out " + *model + " " + *movie, log) == 0;
+}
+
 // A fixture whose tests skip, saying why, when the binary was not built.
 class CommandTest : public ::testing::Test {
  protected:

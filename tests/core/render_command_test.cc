@@ -18,14 +18,11 @@ using RenderCommand = cli_test::CommandTest;
 TEST_F(RenderCommand, SaysHowManyFramesItDrewAndWhichWhenTheRangeHoldsFewerThanAsked) {
   ScopedTempDir tmp;
   const std::string log = tmp.Sub("log.txt");
-  std::string out;
-  ASSERT_EQ(RunHeadtrack("simulate --preset quick --frames 12 --sequences 1 --out " + tmp.Sub("movies"), log, &out), 0) << out;
-  const std::string movie = tmp.Sub("movies") + "/seq00_s01";
-  ASSERT_TRUE(PathExists(movie)) << out;
-  ASSERT_EQ(RunHeadtrack("train --out " + tmp.Sub("model.htm") + " " + movie, log, &out), 0) << out;
+  std::string out, movie, model;
+  ASSERT_TRUE(cli_test::SimulateAndTrainQuick(tmp.path(), log, &movie, &model)) << io_test::ReadFileBytes(log);
 
   // 24 frames asked of frames 3..5: three drawn.
-  ASSERT_EQ(RunHeadtrack("render --model " + tmp.Sub("model.htm") + " --out " + tmp.Sub("a.png") +
+  ASSERT_EQ(RunHeadtrack("render --model " + model + " --out " + tmp.Sub("a.png") +
                     " --first 3 --last 5 " + movie,
                 log, &out),
             0)
@@ -34,7 +31,7 @@ TEST_F(RenderCommand, SaysHowManyFramesItDrewAndWhichWhenTheRangeHoldsFewerThanA
   EXPECT_TRUE(PathExists(tmp.Sub("a.png")));
 
   // 4 of the whole 12-frame movie: frames 0, 3, 6 and 9.
-  ASSERT_EQ(RunHeadtrack("render --model " + tmp.Sub("model.htm") + " --out " + tmp.Sub("b.png") + " --frames 4 " + movie,
+  ASSERT_EQ(RunHeadtrack("render --model " + model + " --out " + tmp.Sub("b.png") + " --frames 4 " + movie,
                 log, &out),
             0)
       << out;

@@ -18,11 +18,9 @@ using TrackCommand = cli_test::CommandTest;
 TEST_F(TrackCommand, TracksWithoutDroppingAtADropRatioOfZeroAndRefusesOneBetweenZeroAndOne) {
   ScopedTempDir tmp;
   const std::string log = tmp.Sub("log.txt");
-  std::string out;
-  ASSERT_EQ(RunHeadtrack("simulate --preset quick --frames 12 --sequences 1 --out " + tmp.Sub("movies"), log, &out), 0) << out;
-  const std::string movie = tmp.Sub("movies") + "/seq00_s01";
-  ASSERT_EQ(RunHeadtrack("train --out " + tmp.Sub("model.htm") + " " + movie, log, &out), 0) << out;
-  const std::string track = "track --model " + tmp.Sub("model.htm") + " --out ";
+  std::string out, movie, model;
+  ASSERT_TRUE(cli_test::SimulateAndTrainQuick(tmp.path(), log, &movie, &model)) << io_test::ReadFileBytes(log);
+  const std::string track = "track --model " + model + " --out ";
 
   ASSERT_EQ(RunHeadtrack(track + tmp.Sub("exact.csv") + " --drop-ratio 0 " + movie, log, &out), 0) << out;
   EXPECT_TRUE(PathExists(tmp.Sub("exact.csv")));
