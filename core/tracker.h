@@ -144,7 +144,7 @@ struct Candidate {
   double weight = 0;       // normalized interpolation weight
   Window window;           // input pixels
   // Dropped by TrackerOptions::drop_correlation_ratio: weight 0, the window is the unshifted one,
-  // and `correlation` is the bound it did not get below (its C is at least that).
+  // and `correlation` is the bound that no shift of its coarse grid got below.
   bool dropped = false;
 };
 
