@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstddef>
 
 #include <Eigen/Dense>
 
@@ -155,117 +156,171 @@ void Segmenter::FindComponents(DepthImage* image, const BackgroundModel* backgro
                         ? background->depth_m().data()
                         : nullptr;
   const float margin = static_cast<float>(options_.background_margin_m);
-  for (int i = 0; i < n; ++i) {
-    const float v = d[i];
-    bool keep = v >= near && v <= far;  // false for NaN
-    if (keep && bg && bg[i] > 0.f) keep = v < bg[i] - margin;
-    if (!keep) d[i] = 0.f;
+  // Branch-free, so that the compiler vectorizes both loops; a comparison with NaN is false, so
+  // NaN pixels become background.
+  if (bg) {
+    for (int i = 0; i < n; ++i) {
+      const float v = d[i];
+      const bool keep = v >= near && v <= far && (!(bg[i] > 0.f) || v < bg[i] - margin);
+      d[i] = keep ? v : 0.f;
+    }
+  } else {
+    for (int i = 0; i < n; ++i) {
+      const float v = d[i];
+      d[i] = (v >= near && v <= far) ? v : 0.f;
+    }
   }
 
-  // Connected components with depth continuity (4-neighbourhood), with running statistics. A
-  // depth-first fill from each unlabelled pixel in scan order; it records the pixels it takes, in
-  // order, so that later steps visit each component's pixels without scanning the image (and its
-  // sums are added in the same order every time).
-  label_.assign(n, -1);
-  stack_.resize(2 * static_cast<size_t>(n));
-  pixels_.resize(n);
-  pixel_rows_.resize(n);
-  component_begin_.clear();
-  features_.clear();
-  sums_.clear();
+  // Connected components with depth continuity (4-neighbourhood), on runs: each row splits into
+  // maximal runs of foreground pixels whose horizontal neighbours connect; runs of adjacent rows
+  // join when any column they share connects vertically. A union-find over the runs (its root is
+  // always the run that comes first in scan order) gives the components, numbered in the order of
+  // their first pixel in scan order, as a flood fill from each unlabelled pixel in scan order would.
+  // Sums run over each component's pixels in scan order, so they are the same every time.
   const float step = static_cast<float>(options_.connect_step_m);
   const float vstep = static_cast<float>(options_.connect_step_vertical_m);
   const int min_size = std::max(1, static_cast<int>(options_.min_component_fraction * n));
-  int32_t* const label = label_.data();
-  int32_t* const stack = stack_.data();
-  int taken = 0;
+  runs_.clear();
+  row_begin_.assign(rows + 1, 0);
+  for (int r = 0; r < rows; ++r) {
+    row_begin_[r] = static_cast<int>(runs_.size());
+    const float* row = d + static_cast<ptrdiff_t>(r) * cols;
+    for (int c = 0; c < cols;) {
+      if (row[c] == 0.f) {
+        ++c;
+        continue;
+      }
+      const int c0 = c++;
+      while (c < cols && row[c] != 0.f && std::abs(row[c] - row[c - 1]) < step) ++c;
+      runs_.push_back({r, c0, c, static_cast<int32_t>(runs_.size())});
+    }
+  }
+  row_begin_[rows] = static_cast<int>(runs_.size());
+  Run* const runs = runs_.data();
+  auto find = [runs](int32_t i) {
+    while (runs[i].parent != i) {
+      runs[i].parent = runs[runs[i].parent].parent;  // path halving
+      i = runs[i].parent;
+    }
+    return i;
+  };
+  for (int r = 1; r < rows; ++r) {
+    const float* above = d + static_cast<ptrdiff_t>(r - 1) * cols;
+    const float* here = above + cols;
+    for (int i = row_begin_[r - 1], j = row_begin_[r]; i < row_begin_[r] && j < row_begin_[r + 1];) {
+      const int lo = std::max(runs[i].c0, runs[j].c0), hi = std::min(runs[i].c1, runs[j].c1);
+      for (int c = lo; c < hi; ++c) {
+        if (std::abs(here[c] - above[c]) < vstep) {
+          const int32_t a = find(i), b = find(j);
+          if (a != b) runs[std::max(a, b)].parent = std::min(a, b);
+          break;
+        }
+      }
+      if (runs[i].c1 <= runs[j].c1) {
+        ++i;
+      } else {
+        ++j;
+      }
+    }
+  }
+  const int num_runs = static_cast<int>(runs_.size());
+  run_component_.resize(num_runs);
+  features_.clear();
+  sums_.clear();
   int num = 0;
-  for (int start_r = 0, start = 0; start_r < rows; ++start_r) {
-    for (int start_c = 0; start_c < cols; ++start_c, ++start) {
-      if (d[start] == 0.f || label[start] >= 0) continue;
-      int top = 0;  // entries of two: pixel, row
-      stack[top++] = start;
-      stack[top++] = start_r;
-      label[start] = num;
-      component_begin_.push_back(taken);
+  for (int i = 0; i < num_runs; ++i) {
+    const Run& run = runs[i];
+    const int32_t root = find(i);
+    int k;
+    if (root == i) {
+      k = num++;
       ComponentFeatures f;
       f.x0 = cols;
       f.y0 = rows;
-      ComponentSums s;
-      while (top > 0) {
-        const int r = stack[--top];
-        const int p = stack[--top];
-        const int c = p - r * cols;
-        pixels_[taken] = p;
-        pixel_rows_[taken] = r;
-        ++taken;
-        const float dp = d[p];
-        ++f.area;
-        s.x += c;
-        s.y += r;
-        s.d += dp;
-        s.d2 += static_cast<double>(dp) * dp;
-        f.x0 = std::min(f.x0, c);
-        f.x1 = std::max(f.x1, c + 1);
-        f.y0 = std::min(f.y0, r);
-        f.y1 = std::max(f.y1, r + 1);
-        auto visit = [&](int q, int qr, float limit) {
-          if (label[q] < 0 && d[q] != 0.f && std::abs(d[q] - dp) < limit) {
-            label[q] = num;
-            stack[top++] = q;
-            stack[top++] = qr;
-          }
-        };
-        if (c > 0) visit(p - 1, r, step);
-        if (c + 1 < cols) visit(p + 1, r, step);
-        if (r > 0) visit(p - cols, r - 1, vstep);
-        if (r + 1 < rows) visit(p + cols, r + 1, vstep);
-      }
       features_.push_back(f);
-      sums_.push_back(s);
-      ++num;
+      sums_.emplace_back();
+    } else {
+      k = run_component_[root];
     }
+    run_component_[i] = k;
+    ComponentFeatures& f = features_[k];
+    ComponentSums& s = sums_[k];
+    const int len = run.c1 - run.c0;
+    f.area += len;
+    s.x += 0.5 * (run.c0 + run.c1 - 1) * len;
+    s.y += static_cast<double>(run.row) * len;
+    const float* px = d + static_cast<ptrdiff_t>(run.row) * cols;
+    for (int c = run.c0; c < run.c1; ++c) {
+      s.d += px[c];
+      s.d2 += static_cast<double>(px[c]) * px[c];
+    }
+    f.x0 = std::min(f.x0, run.c0);
+    f.x1 = std::max(f.x1, run.c1);
+    f.y0 = std::min(f.y0, run.row);
+    f.y1 = std::max(f.y1, run.row + 1);
   }
-  component_begin_.push_back(taken);
-  // Drop tiny components now, so components() lists only candidates; relabel the rest in order,
-  // and measure the width of each one's top 0.12 m (a head on shoulders is narrow there) and of
-  // the band 0.25 to 0.35 m below its top (shoulders).
-  const float inv_w = 1.f / cols, inv_h = 1.f / rows;
+  // Drop tiny components now, so components() lists only candidates, and number the rest in order.
+  kept_index_.assign(num, -1);
   int kept = 0;
   for (int k = 0; k < num; ++k) {
-    const int32_t* const px = pixels_.data() + component_begin_[k];
-    const int32_t* const px_rows = pixel_rows_.data() + component_begin_[k];
-    const int count = component_begin_[k + 1] - component_begin_[k];
-    if (features_[k].area < min_size) {
-      for (int i = 0; i < count; ++i) {
-        label[px[i]] = -1;
-        d[px[i]] = 0.f;
-      }
-      continue;
+    if (features_[k].area >= min_size) kept_index_[k] = kept++;
+  }
+  label_.assign(n, -1);
+  for (int i = 0; i < num_runs; ++i) {
+    const Run& run = runs[i];
+    const int j = kept_index_[run_component_[i]];
+    run_component_[i] = j;
+    int32_t* const lab = label_.data() + static_cast<ptrdiff_t>(run.row) * cols;
+    if (j >= 0) {
+      std::fill(lab + run.c0, lab + run.c1, j);
+    } else {
+      std::fill(d + static_cast<ptrdiff_t>(run.row) * cols + run.c0, d + static_cast<ptrdiff_t>(run.row) * cols + run.c1, 0.f);
     }
-    const int j = kept++;
-    if (j != k) {
-      for (int i = 0; i < count; ++i) label[px[i]] = j;
+  }
+  for (int k = 0; k < num; ++k) {
+    const int j = kept_index_[k];
+    if (j >= 0 && j != k) {
+      features_[j] = features_[k];
+      sums_[j] = sums_[k];
     }
-    ComponentFeatures f = features_[k];
-    const ComponentSums s = sums_[k];
-    const float z = static_cast<float>(s.d / f.area);
+  }
+  features_.resize(kept);
+  sums_.resize(kept);
+  // The width of each component's top 0.12 m (a head on shoulders is narrow there) and of the band
+  // 0.25 to 0.35 m below its top (shoulders), from its runs.
+  bands_.resize(kept);
+  for (int j = 0; j < kept; ++j) {
+    const ComponentFeatures& f = features_[j];
+    const float z = static_cast<float>(sums_[j].d / f.area);
     const double px_per_m = fy_px_ / std::max(0.1f, z);
-    const int top_rows = f.y0 + std::max(1, static_cast<int>(std::lround(0.12 * px_per_m)));
-    const int sh_begin = f.y0 + static_cast<int>(std::lround(0.25 * px_per_m));
-    const int sh_end = f.y0 + std::max(1, static_cast<int>(std::lround(0.35 * px_per_m)));
-    int top_lo = cols, top_hi = -1, sh_lo = cols, sh_hi = -1;
-    for (int i = 0; i < count; ++i) {
-      const int r = px_rows[i], c = px[i] - r * cols;
-      if (r < top_rows) {
-        top_lo = std::min(top_lo, c);
-        top_hi = std::max(top_hi, c);
-      }
-      if (r >= sh_begin && r < sh_end) {
-        sh_lo = std::min(sh_lo, c);
-        sh_hi = std::max(sh_hi, c);
-      }
+    Bands& b = bands_[j];
+    b.top_rows = f.y0 + std::max(1, static_cast<int>(std::lround(0.12 * px_per_m)));
+    b.sh_begin = f.y0 + static_cast<int>(std::lround(0.25 * px_per_m));
+    b.sh_end = f.y0 + std::max(1, static_cast<int>(std::lround(0.35 * px_per_m)));
+    b.top_lo = b.sh_lo = cols;
+    b.top_hi = b.sh_hi = -1;
+  }
+  for (int i = 0; i < num_runs; ++i) {
+    const int j = run_component_[i];
+    if (j < 0) continue;
+    const Run& run = runs[i];
+    Bands& b = bands_[j];
+    if (run.row < b.top_rows) {
+      b.top_lo = std::min(b.top_lo, run.c0);
+      b.top_hi = std::max(b.top_hi, run.c1 - 1);
     }
+    if (run.row >= b.sh_begin && run.row < b.sh_end) {
+      b.sh_lo = std::min(b.sh_lo, run.c0);
+      b.sh_hi = std::max(b.sh_hi, run.c1 - 1);
+    }
+  }
+  const float inv_w = 1.f / cols, inv_h = 1.f / rows;
+  for (int j = 0; j < kept; ++j) {
+    ComponentFeatures f = features_[j];
+    const ComponentSums s = sums_[j];
+    const float z = static_cast<float>(s.d / f.area);
+    const int top_lo = bands_[j].top_lo, top_hi = bands_[j].top_hi;
+    const int sh_lo = bands_[j].sh_lo, sh_hi = bands_[j].sh_hi;
     const float m_per_px_x = static_cast<float>(z / fx_px_), m_per_px_y = static_cast<float>(z / fy_px_);
     const float bw = static_cast<float>(f.x1 - f.x0), bh = static_cast<float>(f.y1 - f.y0);
     f.v[0] = f.area * m_per_px_x * m_per_px_y;
@@ -286,7 +341,6 @@ void Segmenter::FindComponents(DepthImage* image, const BackgroundModel* backgro
     f.v[15] = f.x1 == cols;
     features_[j] = f;
   }
-  features_.resize(kept);
 }
 
 SegmentationResult Segmenter::Keep(DepthImage* image, const std::vector<uint8_t>& keep) const {

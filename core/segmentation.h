@@ -100,6 +100,16 @@ class Segmenter {
   struct ComponentSums {
     double x = 0, y = 0, d = 0, d2 = 0;
   };
+  // A maximal run [c0, c1) of one row's foreground pixels that connect horizontally; `parent` links
+  // it into the union-find of its component.
+  struct Run {
+    int32_t row, c0, c1, parent;
+  };
+  // One component's top and shoulder bands (rows [y0, top_rows) and [sh_begin, sh_end)) and the
+  // columns its pixels there span.
+  struct Bands {
+    int top_rows, sh_begin, sh_end, top_lo, top_hi, sh_lo, sh_hi;
+  };
 
  public:
   // `fx_px`, `fy_px`: the working camera's focal lengths, for metric component sizes.
@@ -129,14 +139,15 @@ class Segmenter {
   SegmentationResult Segment(DepthImage* image, const BackgroundModel* background = nullptr,
                              const PersonClassifier* classifier = nullptr, const Window* previous_head = nullptr);
 
-  // Frees the per-image buffers (labels, flood-fill stack, components); components() and labels()
+  // Frees the per-image buffers (labels, runs, components); components() and labels()
   // are empty until the next FindComponents().
   void ReleaseBuffers() {
     std::vector<int32_t>().swap(label_);
-    std::vector<int32_t>().swap(stack_);
-    std::vector<int32_t>().swap(pixels_);
-    std::vector<int32_t>().swap(pixel_rows_);
-    std::vector<int>().swap(component_begin_);
+    std::vector<Run>().swap(runs_);
+    std::vector<int>().swap(row_begin_);
+    std::vector<int>().swap(run_component_);
+    std::vector<int>().swap(kept_index_);
+    std::vector<Bands>().swap(bands_);
     std::vector<ComponentSums>().swap(sums_);
     std::vector<ComponentFeatures>().swap(features_);
     std::vector<uint8_t>().swap(keep_);
@@ -146,11 +157,13 @@ class Segmenter {
  private:
   SegmentationOptions options_;
   double fx_px_, fy_px_;
-  std::vector<int32_t> label_, stack_;
-  // FindComponents' scratch: the pixels (and their rows) of every component in fill order, where
-  // each component's begin there, and its running sums.
-  std::vector<int32_t> pixels_, pixel_rows_;
-  std::vector<int> component_begin_;
+  std::vector<int32_t> label_;
+  // FindComponents' scratch: the runs in scan order, where each row's begin there, each run's
+  // component (then its index among the kept ones), each component's index among the kept ones
+  // (-1 when dropped), and the kept components' bands and sums.
+  std::vector<Run> runs_;
+  std::vector<int> row_begin_, run_component_, kept_index_;
+  std::vector<Bands> bands_;
   std::vector<ComponentSums> sums_;
   std::vector<ComponentFeatures> features_;
   std::vector<uint8_t> keep_;

@@ -19,6 +19,7 @@
 #include "core/matcher.h"
 #include "core/model.h"
 #include "core/reduce.h"
+#include "core/segmentation.h"
 #include "core/signature.h"
 #include "core/tracker.h"
 #include "core/trainer.h"
@@ -63,6 +64,38 @@ void RepresentativeCounts(benchmark::internal::Benchmark* b) {
   for (int count : {500, 1443, 5000, 20000, 100000}) b->Arg(count);
   b->ArgName("reps");
 }
+
+// Stage 0: segmentation of a 64x64 held-out frame with the model's person classifier, guided by
+// the labelled window as the tracker is while it tracks (each iteration first copies the frame,
+// 16 KB, since segmentation works in place).
+void BM_Segment(benchmark::State& state) {
+  const auto model = ModelWith(kPaperRepresentatives);
+  const ModelConfig& cfg = model->config();
+  const auto& movies = HeldOutSequences(cfg.working_width, cfg.working_height);
+  std::vector<const DepthImage*> frames;
+  std::vector<Window> previous;
+  for (const LabelledSequence& s : movies) {
+    for (size_t f = 0; f < s.frames.size(); ++f) {
+      frames.push_back(&s.frames[f]);
+      previous.push_back(s.labels.empty() || !s.labels[f].visible ? Window{} : s.labels[f].window);
+    }
+  }
+  Segmenter segmenter(cfg.segmentation, cfg.working_intrinsics.fx_px, cfg.working_intrinsics.fy_px);
+  const PersonClassifier* classifier = cfg.person_classifier ? &*cfg.person_classifier : nullptr;
+  DepthImage work;
+  size_t i = 0;
+  int64_t components = 0;
+  for (auto _ : state) {
+    const size_t k = i++ % frames.size();
+    work = *frames[k];
+    const SegmentationResult r =
+        segmenter.Segment(&work, nullptr, classifier, previous[k].empty() ? nullptr : &previous[k]);
+    components += static_cast<int64_t>(segmenter.components().size());
+    benchmark::DoNotOptimize(r);
+  }
+  state.counters["components"] = benchmark::Counter(static_cast<double>(components), benchmark::Counter::kAvgIterations);
+}
+BENCHMARK(BM_Segment)->Unit(benchmark::kMicrosecond);
 
 // Stage 1: the signature of a segmented 64x64 frame.
 void BM_Signature(benchmark::State& state) {

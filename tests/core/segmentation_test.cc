@@ -1,7 +1,10 @@
 #include "core/segmentation.h"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
+#include <random>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -138,6 +141,129 @@ TEST(Segmentation, DropsComponentsSmallerThanTheMinimumFraction) {
   EXPECT_EQ(seg.labels()[0], -1);
   EXPECT_EQ(seg.labels()[5 * 10 + 5], 0);
   EXPECT_EQ(CountNonZero(img), 5);
+}
+
+// The plain labelling the run-based one must equal: the gate, then a flood fill from each
+// unlabelled foreground pixel in scan order, then tiny components dropped and the rest renumbered.
+std::vector<int32_t> FloodFillLabels(DepthImage* img, const SegmentationOptions& o) {
+  const int rows = static_cast<int>(img->rows()), cols = static_cast<int>(img->cols()), n = rows * cols;
+  float* d = img->data();
+  for (int i = 0; i < n; ++i) {
+    if (!(d[i] >= o.near_m && d[i] <= o.far_m)) d[i] = 0.f;
+  }
+  std::vector<int32_t> label(n, -1);
+  std::vector<int> area;
+  for (int start = 0; start < n; ++start) {
+    if (d[start] == 0.f || label[start] >= 0) continue;
+    const int k = static_cast<int>(area.size());
+    area.push_back(0);
+    std::vector<int> todo = {start};
+    label[start] = k;
+    while (!todo.empty()) {
+      const int p = todo.back();
+      todo.pop_back();
+      ++area[k];
+      const int r = p / cols, c = p % cols;
+      const int nb[4][2] = {{r, c - 1}, {r, c + 1}, {r - 1, c}, {r + 1, c}};
+      for (int e = 0; e < 4; ++e) {
+        const int qr = nb[e][0], qc = nb[e][1], q = qr * cols + qc;
+        if (qr < 0 || qc < 0 || qr >= rows || qc >= cols || label[q] >= 0 || d[q] == 0.f) continue;
+        const float limit = static_cast<float>(e < 2 ? o.connect_step_m : o.connect_step_vertical_m);
+        if (std::abs(d[q] - d[p]) < limit) {
+          label[q] = k;
+          todo.push_back(q);
+        }
+      }
+    }
+  }
+  const int min_size = std::max(1, static_cast<int>(o.min_component_fraction * n));
+  std::vector<int> renumber(area.size(), -1);
+  int kept = 0;
+  for (size_t k = 0; k < area.size(); ++k) {
+    if (area[k] >= min_size) renumber[k] = kept++;
+  }
+  for (int i = 0; i < n; ++i) {
+    if (label[i] < 0) continue;
+    label[i] = renumber[label[i]];
+    if (label[i] < 0) d[i] = 0.f;
+  }
+  return label;
+}
+
+TEST(Segmentation, RunLabellingEqualsAPixelFloodFillOnRandomImages) {
+  SegmentationOptions options = Options();
+  options.connect_step_vertical_m = 0.05;  // unlike the horizontal step, so each is checked on its axis
+  options.min_component_fraction = 0.01;   // 4 of 480 pixels
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<float> u(0.f, 1.f);
+  int components = 0, dropped_pixels = 0;
+  for (int trial = 0; trial < 300; ++trial) {
+    const int rows = 12 + trial % 13, cols = 40 - trial % 17;
+    DepthImage img(rows, cols);
+    // A few overlapping boxes of constant depth, with noise that sometimes breaks a connection,
+    // holes, and pixels outside the gate.
+    img.setConstant(1.5f);
+    for (int b = 0; b < 6; ++b) {
+      const int r0 = static_cast<int>(u(rng) * rows), c0 = static_cast<int>(u(rng) * cols);
+      Fill(&img, r0, c0, std::min(rows, r0 + 1 + static_cast<int>(u(rng) * rows / 2)),
+           std::min(cols, c0 + 1 + static_cast<int>(u(rng) * cols / 2)), 0.5f + 1.5f * u(rng));
+    }
+    for (Eigen::Index i = 0; i < img.size(); ++i) {
+      const float x = u(rng);
+      float& v = img.data()[i];
+      if (x < 0.2f) {
+        v = 0.f;
+      } else if (x < 0.22f) {
+        v = std::numeric_limits<float>::quiet_NaN();
+      } else if (x < 0.24f) {
+        v = 3.0f;
+      } else {
+        v += 0.09f * (u(rng) - 0.5f);
+      }
+    }
+    DepthImage expected_img = img;
+    const std::vector<int32_t> expected = FloodFillLabels(&expected_img, options);
+    Segmenter seg(options, kFocal, kFocal);
+    seg.FindComponents(&img);
+    ASSERT_EQ(seg.labels(), expected) << "trial " << trial;
+    for (Eigen::Index i = 0; i < img.size(); ++i) ASSERT_EQ(img.data()[i], expected_img.data()[i]) << "trial " << trial;
+    const int kept = expected.empty() ? 0 : *std::max_element(expected.begin(), expected.end()) + 1;
+    ASSERT_EQ(static_cast<int>(seg.components().size()), kept) << "trial " << trial;
+    components += kept;
+    // Each component's area, box, mean depth and top band (rows y0 .. y0 + 0.12 m) from its labels.
+    for (int k = 0; k < kept; ++k) {
+      int area = 0, x0 = cols, y0 = rows, x1 = 0, y1 = 0;
+      double sum = 0;
+      for (int r = 0; r < rows; ++r) {
+        for (int c = 0; c < cols; ++c) {
+          if (expected[r * cols + c] != k) continue;
+          ++area;
+          sum += img(r, c);
+          x0 = std::min(x0, c), x1 = std::max(x1, c + 1), y0 = std::min(y0, r), y1 = std::max(y1, r + 1);
+        }
+      }
+      const ComponentFeatures& f = seg.components()[k];
+      EXPECT_EQ(f.area, area);
+      EXPECT_EQ(f.x0, x0);
+      EXPECT_EQ(f.x1, x1);
+      EXPECT_EQ(f.y0, y0);
+      EXPECT_EQ(f.y1, y1);
+      const float z = static_cast<float>(sum / area);
+      EXPECT_EQ(f.v[5], z);
+      const int top_rows = y0 + std::max(1, static_cast<int>(std::lround(0.12 * kFocal / std::max(0.1f, z))));
+      int lo = cols, hi = -1;
+      for (int r = y0; r < std::min(rows, top_rows); ++r) {
+        for (int c = 0; c < cols; ++c) {
+          if (expected[r * cols + c] == k) lo = std::min(lo, c), hi = std::max(hi, c);
+        }
+      }
+      EXPECT_FLOAT_EQ(f.v[3], (hi - lo + 1) * z / static_cast<float>(kFocal)) << "trial " << trial << " component " << k;
+    }
+    for (Eigen::Index i = 0; i < img.size(); ++i) dropped_pixels += expected[i] < 0 && img.data()[i] == 0.f;
+  }
+  // The images exercise what they are meant to: many components, and tiny ones dropped.
+  EXPECT_GT(components, 600);
+  EXPECT_GT(dropped_pixels, 0);
 }
 
 TEST(Segmentation, BackgroundIsThePerPixelMedianOfValidDepths) {
