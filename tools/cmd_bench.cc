@@ -41,6 +41,10 @@ flags:
   --server HOST:PORT   target (several comma-separated targets are round-robined)
   --streams N          concurrent streams (default 1)
   --fps F              frames per second per stream; 0 = unpaced, as fast as the window allows (default 0)
+  --phase P            how paced streams' frames line up in time: "staggered" (default) spreads the
+                       streams' first frames evenly over one frame period, as independent cameras
+                       would; "aligned" sends every stream's i-th frame at the same instant, a burst
+                       of N frames per period (the worst case for latency)
   --seconds S          duration of each phase (default 5)
   --size WxH           frame size (default 64x64; frames are simulated at this size)
   --in-flight N        frames a stream may have unanswered (default 16)
@@ -92,15 +96,25 @@ struct PhaseResult {
   }
 };
 
-// Paces one stream: the i-th frame is due at start + i / fps (fps 0: no pacing).
-void WaitUntilDue(Clock::time_point start, int64_t i, double fps) {
-  if (fps <= 0) return;
-  const auto due = start + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(i / fps));
+// When each stream's frames are due (see --phase).
+struct Pacing {
+  double fps = 0;         // 0: no pacing
+  bool staggered = true;  // stream s of N starts s / N of a period late
+  int streams = 1;
+};
+
+// Paces stream `s`: its i-th frame is due at start + (i + offset) / fps, where the offset is s / N
+// when staggered and 0 when aligned.
+void WaitUntilDue(Clock::time_point start, int s, int64_t i, const Pacing& pacing) {
+  if (pacing.fps <= 0) return;
+  const double offset = pacing.staggered ? static_cast<double>(s) / pacing.streams : 0.0;
+  const auto due =
+      start + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>((i + offset) / pacing.fps));
   std::this_thread::sleep_until(due);
 }
 
 PhaseResult RunTrack(client::Client& c, const v1::StreamConfig& config, const std::vector<std::string>& payloads,
-                     int streams, double fps, double seconds, int pid) {
+                     int streams, const Pacing& pacing, double seconds, int pid) {
   PhaseResult out;
   absl::Mutex mu;
   std::atomic<int64_t> frames{0}, errors{0};
@@ -130,7 +144,7 @@ PhaseResult RunTrack(client::Client& c, const v1::StreamConfig& config, const st
       }
       ++opened;
       for (int64_t i = 0; Clock::now() < stop; ++i) {
-        WaitUntilDue(start, i, fps);
+        WaitUntilDue(start, s, i, pacing);
         v1::Frame f;
         f.set_frame_id(i);
         f.set_capture_time_us(std::chrono::duration_cast<std::chrono::microseconds>(Clock::now() - start).count());
@@ -158,7 +172,7 @@ PhaseResult RunTrack(client::Client& c, const v1::StreamConfig& config, const st
 }
 
 PhaseResult RunEcho(client::Client& c, const std::vector<std::string>& payloads, int streams, int in_flight,
-                    double fps, double seconds, int pid) {
+                    const Pacing& pacing, double seconds, int pid) {
   PhaseResult out;
   std::atomic<int64_t> frames{0}, errors{0};
   std::vector<std::vector<double>> lat(streams);
@@ -190,7 +204,7 @@ PhaseResult RunEcho(client::Client& c, const std::vector<std::string>& payloads,
         writes_done = true;
       });
       for (int64_t i = 0; Clock::now() < stop; ++i) {
-        WaitUntilDue(start, i, fps);
+        WaitUntilDue(start, s, i, pacing);
         {
           // The same window as the track stream: at most `in_flight` unanswered.
           absl::MutexLock lock(&mu);
@@ -238,7 +252,7 @@ std::string Describe(const char* name, const PhaseResult& r, int streams, int pi
 int RunBench(const std::vector<std::string>& args) {
   FlagParser flags;
   flags.Value("server").Value("streams").Value("fps").Value("seconds").Value("size").Value("in-flight");
-  flags.Value("server-pid").Value("model-name").Value("json").Bool("no-echo");
+  flags.Value("server-pid").Value("model-name").Value("json").Value("phase").Bool("no-echo");
   DeclareRemoteSecurityFlags(flags);
   if (auto s = flags.Parse(args); !s.ok()) return Usage("bench", std::string(s.message()), kUsage);
   if (!flags.Has("server")) return Usage("bench", "--server HOST:PORT is required", kUsage);
@@ -254,6 +268,11 @@ int RunBench(const std::vector<std::string>& args) {
   if (*streams < 1 || *streams > 10000 || *fps < 0 || !(*seconds > 0) || *seconds > 3600 || *in_flight < 1) {
     return Usage("bench", "need 1 <= --streams <= 10000, --fps >= 0, 0 < --seconds <= 3600, --in-flight >= 1", kUsage);
   }
+  const std::string phase = flags.Get("phase", "staggered");
+  if (phase != "staggered" && phase != "aligned") {
+    return Usage("bench", absl::StrCat("--phase must be \"staggered\" or \"aligned\", not \"", phase, "\""), kUsage);
+  }
+  const Pacing pacing{*fps, phase == "staggered", *streams};
 
   // Frames: a simulated movie at the requested size, as raw little-endian uint16 millimetres.
   auto specs = sim::PresetSpecs("quick", 1);
@@ -294,26 +313,30 @@ int RunBench(const std::vector<std::string>& args) {
   config.mutable_intrinsics()->set_cy_px(k.cy_px);
 
   std::printf("bench: %d stream(s), %s, %dx%d frames (%zu bytes), %d in flight, %.1f s per phase\n", *streams,
-              *fps > 0 ? absl::StrFormat("%.0f fps each", *fps).c_str() : "unpaced", spec.width, spec.height,
+              *fps > 0 ? absl::StrFormat("%.0f fps each, %s", *fps, phase).c_str() : "unpaced", spec.width, spec.height,
               payloads[0].size(), *in_flight, *seconds);
-  const PhaseResult track = RunTrack(**client, config, payloads, *streams, *fps, *seconds, *pid);
+  const PhaseResult track = RunTrack(**client, config, payloads, *streams, pacing, *seconds, *pid);
   std::printf("%s\n", Describe("track", track, *streams, *pid).c_str());
   std::optional<PhaseResult> echo;
   if (!flags.GetBool("no-echo")) {
-    echo = RunEcho(**client, payloads, *streams, *in_flight, *fps, *seconds, *pid);
+    echo = RunEcho(**client, payloads, *streams, *in_flight, pacing, *seconds, *pid);
     std::printf("%s\n", Describe("echo", *echo, *streams, *pid).c_str());
     std::printf("service/echo throughput ratio %.2f\n", echo->Fps() > 0 ? track.Fps() / echo->Fps() : 0.0);
   }
   if (flags.Has("json")) {
     std::string j = absl::StrFormat(
-        "{\"streams\": %d, \"fps_per_stream\": %.1f, \"width\": %d, \"height\": %d, \"track_fps\": %.1f, "
+        "{\"streams\": %d, \"fps_per_stream\": %.1f, \"phase\": \"%s\", \"width\": %d, \"height\": %d, \"track_fps\": %.1f, "
         "\"track_p50_us\": %.1f, \"track_p99_us\": %.1f, \"track_p999_us\": %.1f, \"track_errors\": %lld",
-        *streams, *fps, spec.width, spec.height, track.Fps(), track.Quantile(0.5), track.Quantile(0.99),
+        *streams, *fps, *fps > 0 ? phase : "unpaced", spec.width, spec.height, track.Fps(), track.Quantile(0.5), track.Quantile(0.99),
         track.Quantile(0.999), static_cast<long long>(track.errors));
     if (echo) {
       absl::StrAppendFormat(&j, ", \"echo_fps\": %.1f, \"echo_p50_us\": %.1f, \"echo_p99_us\": %.1f, \"ratio\": %.3f",
                             echo->Fps(), echo->Quantile(0.5), echo->Quantile(0.99),
                             echo->Fps() > 0 ? track.Fps() / echo->Fps() : 0.0);
+      if (*pid > 0) {
+        absl::StrAppendFormat(&j, ", \"echo_server_cpu_cores\": %.2f",
+                              (echo->after.cpu_s - echo->before.cpu_s) / echo->seconds);
+      }
     }
     if (*pid > 0) {
       absl::StrAppendFormat(&j, ", \"server_cpu_cores\": %.2f, \"server_rss_kb_per_stream\": %.1f",

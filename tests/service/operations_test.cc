@@ -297,6 +297,32 @@ absl::StatusOr<std::set<std::string>> ReflectedServices(const std::string& addre
   return services;
 }
 
+TEST(OperationsTest, TheBenchCommandPacesStaggeredOrAlignedStreamsAndRefusesAnyOtherPhase) {
+  auto d = StartHeadtrackd({});
+  ASSERT_TRUE(d.ok()) << d.status();
+  const std::string bin = HEADTRACK_BIN_DIR;
+  ScratchDir dir;
+  for (const std::string phase : {"staggered", "aligned"}) {
+    const std::string json = dir.Sub(phase + ".json");
+    auto run = RunCommand({bin + "/headtrack", "bench", "--server", d->grpc_address, "--streams", "3", "--fps", "20",
+                           "--seconds", "0.5", "--phase", phase, "--json", json},
+                          "");
+    ASSERT_TRUE(run.ok());
+    EXPECT_EQ(run->exit_code, 0) << run->output;
+    EXPECT_TRUE(absl::StrContains(run->output, "20 fps each, " + phase)) << run->output;
+    auto report = ReadFileToString(json);
+    ASSERT_TRUE(report.ok()) << report.status();
+    EXPECT_TRUE(absl::StrContains(*report, "\"phase\": \"" + phase + "\"")) << *report;
+    EXPECT_TRUE(absl::StrContains(*report, "\"track_errors\": 0,")) << *report;
+    EXPECT_FALSE(absl::StrContains(*report, "\"track_fps\": 0.0,")) << *report;
+  }
+  auto bad = RunCommand({bin + "/headtrack", "bench", "--server", d->grpc_address, "--fps", "20", "--phase", "random"}, "");
+  ASSERT_TRUE(bad.ok());
+  EXPECT_EQ(bad->exit_code, 2) << bad->output;
+  EXPECT_TRUE(absl::StrContains(bad->output, "--phase must be \"staggered\" or \"aligned\", not \"random\""))
+      << bad->output;
+}
+
 TEST(OperationsTest, HeadtrackdAnswersReflectionOnItsMainPortButNotOnThePlaintextHealthPort) {
   auto d = StartHeadtrackd({"--embedded-preset", "quick", "--health-address", "127.0.0.1:0"});
   ASSERT_TRUE(d.ok()) << d.status();
