@@ -346,15 +346,18 @@ void Segmenter::FindComponents(DepthImage* image, const BackgroundModel* backgro
 SegmentationResult Segmenter::Keep(DepthImage* image, const std::vector<uint8_t>& keep) const {
   SegmentationResult result;
   float* d = image->data();
-  const int n = static_cast<int>(image->size());
+  const int cols = static_cast<int>(image->cols());
   for (size_t k = 0; k < keep.size(); ++k) result.components_kept += keep[k] != 0;
-  for (int i = 0; i < n; ++i) {
-    const int k = label_[i];
+  // The labelled pixels are exactly those of the kept components' runs.
+  for (size_t i = 0; i < runs_.size(); ++i) {
+    const int k = run_component_[i];
     if (k < 0) continue;
+    const Run& run = runs_[i];
     if (keep[k]) {
-      ++result.foreground_pixels;
+      result.foreground_pixels += run.c1 - run.c0;
     } else {
-      d[i] = 0.f;
+      float* row = d + static_cast<ptrdiff_t>(run.row) * cols;
+      std::fill(row + run.c0, row + run.c1, 0.f);
     }
   }
   return result;

@@ -123,7 +123,8 @@ class Segmenter {
   // Label of every pixel after FindComponents(): component index, or -1.
   const std::vector<int32_t>& labels() const { return label_; }
 
-  // Zeroes every pixel whose component is not kept. keep.size() == components().size().
+  // Zeroes every pixel whose component is not kept, in the image FindComponents() last labelled.
+  // keep.size() == components().size().
   SegmentationResult Keep(DepthImage* image, const std::vector<uint8_t>& keep) const;
 
   // FindComponents() then Keep(): with a classifier, the components it gives probability >= 0.5;
