@@ -241,8 +241,7 @@ bool InsideRows(const float* pi, int cols, const float* pj, int width, int heigh
 }
 #endif
 
-// A stored patch prepared for many shifts: its sum, inv_j, the values scaled by inv_j, and the
-// term that the pixels outside the image's part add when the shifted patch lies wholly inside.
+// A stored patch prepared for many shifts: its statistics, inv_j, and the values scaled by inv_j.
 struct PreparedPatch {
   const Patch* patch = nullptr;
   double sum = 0;
@@ -251,23 +250,19 @@ struct PreparedPatch {
   std::vector<float>* scaled = nullptr;
 };
 
-void Prepare(const Patch& stored, std::vector<float>* scratch, PreparedPatch* out) {
+// `stats` may be null (then they are computed here); otherwise they must be the patch's own.
+void Prepare(const Patch& stored, const PatchStats* stats, std::vector<float>* scratch, PreparedPatch* out) {
+  const PatchStats own = stats ? PatchStats{} : ComputePatchStats(stored);
+  if (!stats) stats = &own;
   out->patch = &stored;
-  out->sum = PatchSum(stored);
+  out->sum = stats->sum;
+  out->inside_tail = stats->inside_tail;
   out->scaled = nullptr;
   const int n = stored.width * stored.height;
   if (n <= 0 || out->sum <= 0) return;
   out->inv_j = static_cast<float>(n / out->sum);
   scratch->resize(n);
   for (int i = 0; i < n; ++i) (*scratch)[i] = stored.depth_m[i] * out->inv_j;
-  float overlap = 0.f;
-  for (int r = 0; r < stored.height; ++r) {
-    float row_stored = 0.f;
-    const float* pj = stored.depth_m.data() + r * stored.width;
-    RowTerms(pj, pj, stored.width, 0.f, 0.f, &row_stored);
-    overlap += row_stored;
-  }
-  out->inside_tail = out->inv_j * std::max(0.f, static_cast<float>(out->sum) - overlap);
   out->scaled = scratch;
 }
 
@@ -335,6 +330,23 @@ float CorrelationBelow(const CorrelationFrame& frame, const Patch& stored, doubl
 
 }  // namespace
 
+PatchStats ComputePatchStats(const Patch& stored) {
+  PatchStats out;
+  out.sum = PatchSum(stored);
+  const int n = stored.width * stored.height;
+  if (n <= 0 || out.sum <= 0) return out;
+  const float inv_j = static_cast<float>(n / out.sum);
+  float overlap = 0.f;
+  for (int r = 0; r < stored.height; ++r) {
+    float row_stored = 0.f;
+    const float* pj = stored.depth_m.data() + r * stored.width;
+    RowTerms(pj, pj, stored.width, 0.f, 0.f, &row_stored);
+    overlap += row_stored;
+  }
+  out.inside_tail = inv_j * std::max(0.f, static_cast<float>(out.sum) - overlap);
+  return out;
+}
+
 float PatchCorrelationAt(const CorrelationFrame& frame, const Patch& stored, double stored_sum, int dx, int dy) {
   return CorrelationBelow(frame, stored, stored_sum, nullptr, dx, dy, kAbandoned);
 }
@@ -385,10 +397,11 @@ Alignment AlignPatchCoarseToFine(const DepthImage& image, const Patch& stored, i
 // CorrelationBelow): the chosen shift and its correlation are those of evaluating every shift to the
 // end. Abandoned values are never cached; the sub-pixel parabola gets exact ones.
 
-Alignment AlignPatch(const CorrelationFrame& frame, const Patch& stored, int radius, float give_up_at) {
+Alignment AlignPatch(const CorrelationFrame& frame, const Patch& stored, int radius, float give_up_at,
+                     const PatchStats* stats) {
   thread_local std::vector<float> scratch;
   PreparedPatch prepared;
-  Prepare(stored, &scratch, &prepared);
+  Prepare(stored, stats, &scratch, &prepared);
   const double stored_sum = prepared.sum;
   auto exact_at = [&](int dx, int dy) {
     return CorrelationBelow(frame, stored, stored_sum, &prepared, dx, dy, kAbandoned);
@@ -434,11 +447,12 @@ Alignment AlignPatch(const CorrelationFrame& frame, const Patch& stored, int rad
   return best;
 }
 
-Alignment AlignPatchCoarseToFine(const CorrelationFrame& frame, const Patch& stored, int radius, float give_up_at) {
-  if (radius < 2) return AlignPatch(frame, stored, radius, give_up_at);
+Alignment AlignPatchCoarseToFine(const CorrelationFrame& frame, const Patch& stored, int radius, float give_up_at,
+                                 const PatchStats* stats) {
+  if (radius < 2) return AlignPatch(frame, stored, radius, give_up_at, stats);
   thread_local std::vector<float> scratch;
   PreparedPatch prepared;
-  Prepare(stored, &scratch, &prepared);
+  Prepare(stored, stats, &scratch, &prepared);
   const double stored_sum = prepared.sum;
   auto exact_at = [&](int dx, int dy) {
     return CorrelationBelow(frame, stored, stored_sum, &prepared, dx, dy, kAbandoned);

@@ -82,7 +82,19 @@ Alignment AlignPatch(const DepthImage& image, const Patch& stored, int radius);
 // `give_up_at`: shifts are searched for a C below this only; when none has one, the result has
 // gave_up set. Otherwise the result is the one without a bound, except that a shift whose C is
 // within 1e-6 of the one it replaces may be ranked differently (both ignore smaller gains).
-Alignment AlignPatch(const CorrelationFrame& frame, const Patch& stored, int radius, float give_up_at = kNoBound);
+// The statistics of a stored patch that the searches below need and that depend on the patch
+// alone: its sum, and the term its pixels add beyond the float row sums when the shifted patch
+// lies wholly inside the image. A model keeps them per representative, so that no frame's search
+// recomputes them; a search given them returns exactly what it returns without them.
+struct PatchStats {
+  double sum = 0;
+  float inside_tail = 0;
+};
+PatchStats ComputePatchStats(const Patch& stored);
+
+// `stats` (may be null: then they are computed): ComputePatchStats(stored).
+Alignment AlignPatch(const CorrelationFrame& frame, const Patch& stored, int radius, float give_up_at = kNoBound,
+                     const PatchStats* stats = nullptr);
 
 // A faster search for the same: shifts on a grid of step 2 first, then the 8 neighbours of the
 // best one. About 2.5x fewer evaluations at radius 4; it can miss a minimum narrower than 2 px.
@@ -92,7 +104,7 @@ Alignment AlignPatch(const CorrelationFrame& frame, const Patch& stored, int rad
 // step.
 Alignment AlignPatchCoarseToFine(const DepthImage& image, const Patch& stored, int radius);
 Alignment AlignPatchCoarseToFine(const CorrelationFrame& frame, const Patch& stored, int radius,
-                                 float give_up_at = kNoBound);
+                                 float give_up_at = kNoBound, const PatchStats* stats = nullptr);
 
 }  // namespace headtrack
 

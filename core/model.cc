@@ -83,6 +83,7 @@ absl::StatusOr<std::shared_ptr<const Model>> Model::Create(ModelConfig config, T
     r.signature.cols.shrink_to_fit();
   }
   m->profile_words_ = ProfileWords(std::max(w, h));
+  for (Representative& r : m->reps_) r.patch_stats = ComputePatchStats(r.patch);
   m->BuildScanTable();
   return std::shared_ptr<const Model>(m);
 }

@@ -30,6 +30,8 @@ struct Representative {
   // The representative's image inside its window (working resolution). Correlation reads only
   // these pixels, so the rest of the image is not stored.
   Patch patch;
+  // ComputePatchStats(patch): filled in by Model::Create (whatever the caller put here).
+  PatchStats patch_stats;
   // Where the head centre sits relative to the window, learned from the labels:
   // u = window centre + head_du * window width, v likewise, z = surface depth + head_dz_m.
   float head_du = 0, head_dv = 0, head_dz_m = 0;

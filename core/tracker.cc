@@ -209,9 +209,10 @@ absl::StatusOr<TrackResult> Tracker::TrackFrame(const DepthImage& frame, const I
     const float give_up_at =
         may_drop && aligned_one ? static_cast<float>(options_.drop_correlation_ratio * best_c) : kNoBound;
     const Patch& patch = reps[m.representative].patch;
+    const PatchStats* stats = &reps[m.representative].patch_stats;
     const Alignment a = options_.coarse_to_fine
-                            ? AlignPatchCoarseToFine(frame_, patch, options_.align_radius_px, give_up_at)
-                            : AlignPatch(frame_, patch, options_.align_radius_px, give_up_at);
+                            ? AlignPatchCoarseToFine(frame_, patch, options_.align_radius_px, give_up_at, stats)
+                            : AlignPatch(frame_, patch, options_.align_radius_px, give_up_at, stats);
     if (a.gave_up) {
       dropped[dropped_count++] = Dropped{m.representative, m.distance, give_up_at};
       continue;

@@ -416,6 +416,28 @@ TEST(Correlation, BoundedSearchesGiveUpBelowNoShiftAndOtherwiseMatchTheUnbounded
   }
 }
 
+TEST(Correlation, SearchesGivenAPatchsStatsReturnExactlyWhatTheyReturnWithoutThem) {
+  std::mt19937 rng(13);
+  int changed_by_wrong_stats = 0;
+  for (int trial = 0; trial < 1000; ++trial) {
+    const AlignmentCase k = RandomAlignmentCase(&rng, trial);
+    const CorrelationFrame frame(k.image);
+    const PatchStats stats = ComputePatchStats(k.patch);
+    const float bound = trial % 2 ? kNoBound : 0.2f;
+    ExpectSameAlignment(AlignPatch(frame, k.patch, k.radius, bound, &stats), AlignPatch(frame, k.patch, k.radius, bound),
+                        trial);
+    const Alignment coarse = AlignPatchCoarseToFine(frame, k.patch, k.radius, bound);
+    ExpectSameAlignment(AlignPatchCoarseToFine(frame, k.patch, k.radius, bound, &stats), coarse, trial);
+    // The stats are what the search uses: a wrong sum changes the normalization.
+    PatchStats wrong = stats;
+    wrong.sum *= 1.5;
+    const Alignment off = AlignPatchCoarseToFine(frame, k.patch, k.radius, bound, &wrong);
+    changed_by_wrong_stats += off.gave_up != coarse.gave_up || off.correlation != coarse.correlation;
+    if (HasFailure()) break;
+  }
+  EXPECT_GT(changed_by_wrong_stats, 500);
+}
+
 }  // namespace
 }  // namespace headtrack
 

@@ -182,6 +182,13 @@ TEST(Model, SerializeThenParseGivesIdenticalRepresentativesAndConfig) {
   EXPECT_EQ(r.signature.mean_cm, 101.5f);
   EXPECT_EQ(r.signature.window.y1, 15);
   EXPECT_EQ(r.patch.depth_m[3], 1.2f);
+  // Each representative's patch statistics are its patch's, computed when the model is built.
+  for (const Representative& rep : (*parsed)->representatives()) {
+    const PatchStats want = ComputePatchStats(rep.patch);
+    EXPECT_EQ(rep.patch_stats.sum, want.sum);
+    EXPECT_EQ(rep.patch_stats.inside_tail, want.inside_tail);
+  }
+  EXPECT_GT(r.patch_stats.sum, 1.2);
   EXPECT_EQ(r.source_frame, 17);
   EXPECT_TRUE((*parsed)->representatives()[1].negative);
   EXPECT_EQ((*parsed)->config().working_height, 24);
