@@ -198,7 +198,8 @@ TEST(Segmentation, RunLabellingEqualsAPixelFloodFillOnRandomImages) {
   std::uniform_real_distribution<float> u(0.f, 1.f);
   int components = 0, dropped_pixels = 0;
   for (int trial = 0; trial < 300; ++trial) {
-    const int rows = 12 + trial % 13, cols = 40 - trial % 17;
+    // Every fifth image is wider than 64 columns, so rows span several 64-pixel words.
+    const int rows = 12 + trial % 13, cols = trial % 5 == 0 ? 60 + trial % 80 : 40 - trial % 17;
     DepthImage img(rows, cols);
     // A few overlapping boxes of constant depth, with noise that sometimes breaks a connection,
     // holes, and pixels outside the gate.
