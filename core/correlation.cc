@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstddef>
 #include <limits>
 #include <vector>
 
@@ -193,9 +194,10 @@ inline __m128 FinishRows(__m128 l0, __m128 l1, __m128 l2, __m128 l3, __m128 t1, 
 }
 
 // The rows of a shifted patch that lies wholly inside the image, against the pre-scaled stored
-// values `pj`: RowTerms(pi, pj, width, inv_i, 1, nullptr) row after row, added to *total in order;
-// false once *total >= limit (checked every few rows). Rem = width % 4, width >= 4. Four rows go
-// through the lanes together and are transposed, so that their horizontal sums are vertical ones.
+// values `pj`: RowTerms(pi, pj, width, inv_i, 1, nullptr) row after row in PatchRowOrder, added to
+// *total in that order; false once *total >= limit (checked every few rows). Rem = width % 4,
+// width >= 4. Four rows go through the lanes together and are transposed, so that their
+// horizontal sums are vertical ones.
 template <int Rem>
 bool InsideRows(const float* pi, int cols, const float* pj, int width, int height, float inv_i, double limit,
                 float* total) {
@@ -209,13 +211,16 @@ bool InsideRows(const float* pi, int cols, const float* pj, int width, int heigh
     *acc = s;
     *tail = Rem > 0 ? ScaledTerms(a + width - 4, b + width - 4, vi, abs_mask) : _mm_setzero_ps();
   };
-  int r = 0;
-  for (; r + 4 <= height; r += 4, pi += 4 * cols, pj += 4 * width) {
+  const int blocks = height / 4, rem = height % 4;
+  for (int k = 0; k < blocks; ++k) {
+    const int r = height - 4 * (k + 1);
+    const float* a = pi + static_cast<ptrdiff_t>(r) * cols;
+    const float* b = pj + static_cast<ptrdiff_t>(r) * width;
     __m128 a0, a1, a2, a3, t0, t1, t2, t3;
-    row_lanes(pi, pj, &a0, &t0);
-    row_lanes(pi + cols, pj + width, &a1, &t1);
-    row_lanes(pi + 2 * cols, pj + 2 * width, &a2, &t2);
-    row_lanes(pi + 3 * cols, pj + 3 * width, &a3, &t3);
+    row_lanes(a, b, &a0, &t0);
+    row_lanes(a + cols, b + width, &a1, &t1);
+    row_lanes(a + 2 * cols, b + 2 * width, &a2, &t2);
+    row_lanes(a + 3 * cols, b + 3 * width, &a3, &t3);
     _MM_TRANSPOSE4_PS(a0, a1, a2, a3);
     if (Rem > 0) _MM_TRANSPOSE4_PS(t0, t1, t2, t3);
     alignas(16) float sums[4];
@@ -226,9 +231,9 @@ bool InsideRows(const float* pi, int cols, const float* pj, int width, int heigh
     t += sums[3];
     if (t >= limit) return false;
   }
-  for (; r < height; ++r, pi += cols, pj += width) {
+  for (int r = rem - 1; r >= 0; --r) {
     __m128 acc, tail;
-    row_lanes(pi, pj, &acc, &tail);
+    row_lanes(pi + static_cast<ptrdiff_t>(r) * cols, pj + static_cast<ptrdiff_t>(r) * width, &acc, &tail);
     const __m128 row = FinishRows<Rem>(acc, _mm_shuffle_ps(acc, acc, _MM_SHUFFLE(1, 1, 1, 1)),
                                        _mm_movehl_ps(acc, acc), _mm_shuffle_ps(acc, acc, _MM_SHUFFLE(3, 3, 3, 3)),
                                        _mm_shuffle_ps(tail, tail, _MM_SHUFFLE(1, 1, 1, 1)), _mm_movehl_ps(tail, tail),
@@ -304,8 +309,9 @@ float CorrelationBelow(const CorrelationFrame& frame, const Patch& stored, doubl
       return total / n;
     }
 #endif
-    for (int r = 0; r < stored.height; ++r, pi += cols, pj += stored.width) {
-      total += RowTerms(pi, pj, stored.width, inv_i, 1.f, nullptr);
+    for (int k = 0; k < stored.height; ++k) {
+      const int r = PatchRowOrder(stored.height, k);
+      total += RowTerms(pi + static_cast<ptrdiff_t>(r) * cols, pj + r * stored.width, stored.width, inv_i, 1.f, nullptr);
       if (total >= limit) return kAbandoned;
     }
     total += prepared->inside_tail;
@@ -316,7 +322,9 @@ float CorrelationBelow(const CorrelationFrame& frame, const Patch& stored, doubl
   const int c0 = std::max(0, -x0), c1 = std::min(stored.width, cols - x0);
   const int r0 = std::max(0, -y0), r1 = std::min(stored.height, rows - y0);
   float total = 0.f, overlap_stored = 0.f;
-  for (int r = r0; r < r1 && c1 > c0; ++r) {
+  for (int k = 0; k < stored.height && c1 > c0; ++k) {
+    const int r = PatchRowOrder(stored.height, k);
+    if (r < r0 || r >= r1) continue;
     const float* pi = image.data() + static_cast<Eigen::Index>(y0 + r) * cols + x0;
     const float* pj = stored.depth_m.data() + r * stored.width;
     float row_stored = 0.f;
@@ -330,6 +338,12 @@ float CorrelationBelow(const CorrelationFrame& frame, const Patch& stored, doubl
 
 }  // namespace
 
+int PatchRowOrder(int height, int k) {
+  const int blocks = height / 4, rem = height % 4;
+  if (k < 4 * blocks) return height - 4 * (k / 4 + 1) + k % 4;
+  return rem - 1 - (k - 4 * blocks);
+}
+
 PatchStats ComputePatchStats(const Patch& stored) {
   PatchStats out;
   out.sum = PatchSum(stored);
@@ -337,9 +351,9 @@ PatchStats ComputePatchStats(const Patch& stored) {
   if (n <= 0 || out.sum <= 0) return out;
   const float inv_j = static_cast<float>(n / out.sum);
   float overlap = 0.f;
-  for (int r = 0; r < stored.height; ++r) {
+  for (int k = 0; k < stored.height; ++k) {
     float row_stored = 0.f;
-    const float* pj = stored.depth_m.data() + r * stored.width;
+    const float* pj = stored.depth_m.data() + PatchRowOrder(stored.height, k) * stored.width;
     RowTerms(pj, pj, stored.width, 0.f, 0.f, &row_stored);
     overlap += row_stored;
   }

@@ -57,10 +57,17 @@ class CorrelationFrame {
 // The same with the stored patch shifted by (dx, dy) pixels over `image`; image pixels outside the
 // frame count as background.
 float PatchCorrelationAt(const DepthImage& image, const Patch& stored, int dx, int dy);
+// The order in which the correlations below add up a patch of `height` rows: the k-th row added
+// (0 <= k < height). Blocks of four rows from the bottom up, each block's rows top down, then the
+// height % 4 rows left at the top, bottom up. The bottom rows (chin, neck, shoulders) differ most
+// between shifts, so a search abandons a shift that cannot win after fewer rows this way: 63 %
+// of the 4-row blocks instead of 79 % on a held-out movie.
+int PatchRowOrder(int height, int k);
+
 // The same on a prepared frame; `stored_sum` is the sum of stored.depth_m. Its row sums are
-// vectorized in one fixed order (four lanes, spelled out in correlation.cc), so they may differ from
-// the scalar loop in the last bits but are the same on every compiler, and the searches below give
-// exactly the values this returns.
+// vectorized in one fixed order (four lanes, spelled out in correlation.cc) and its rows added in
+// PatchRowOrder, so they may differ from the scalar loop in the last bits but are the same on
+// every compiler, and the searches below give exactly the values this returns.
 float PatchCorrelationAt(const CorrelationFrame& frame, const Patch& stored, double stored_sum, int dx, int dy);
 // The plain scalar loop the vectorized one must agree with (up to float summation order); tests
 // compare the two.

@@ -444,9 +444,9 @@ TEST(Correlation, SearchesGivenAPatchsStatsReturnExactlyWhatTheyReturnWithoutThe
 namespace headtrack {
 namespace {
 
-// PatchCorrelationAt as it was, a `#pragma omp simd` reduction per row. Its summation order is the
-// compiler's; with GCC on x86-64 (SSE) it is the order the kernel now spells out, so there the two
-// must agree bit for bit.
+// PatchCorrelationAt as it was, a `#pragma omp simd` reduction per row (with its rows now added in
+// PatchRowOrder). Its summation order within a row is the compiler's; with GCC on x86-64 (SSE) it
+// is the order the kernel spells out, so there the two must agree bit for bit.
 float PatchCorrelationAtBefore(const CorrelationFrame& frame, const Patch& stored, double stored_sum, int dx, int dy) {
   const DepthImage& image = frame.image();
   const int cols = static_cast<int>(image.cols()), rows = static_cast<int>(image.rows());
@@ -459,7 +459,9 @@ float PatchCorrelationAtBefore(const CorrelationFrame& frame, const Patch& store
   const int c0 = std::max(0, -x0), c1 = std::min(stored.width, cols - x0);
   const int r0 = std::max(0, -y0), r1 = std::min(stored.height, rows - y0);
   float total = 0.f, overlap_stored = 0.f;
-  for (int r = r0; r < r1; ++r) {
+  for (int k = 0; k < stored.height; ++k) {
+    const int r = PatchRowOrder(stored.height, k);
+    if (r < r0 || r >= r1) continue;
     const float* pi = image.data() + static_cast<Eigen::Index>(y0 + r) * cols + x0;
     const float* pj = stored.depth_m.data() + r * stored.width;
     float row_total = 0.f, row_stored = 0.f;
@@ -475,7 +477,8 @@ float PatchCorrelationAtBefore(const CorrelationFrame& frame, const Patch& store
   return total / n;
 }
 
-// The documented order in plain scalar code: lane c % 4 for the whole groups of four, lane 0 for the
+// The documented order in plain scalar code: rows in PatchRowOrder; within a row, lane c % 4 for
+// the whole groups of four, lane 0 for the
 // rest, the row sum (((lane 0 + 0) + lane 1) + lane 2) + lane 3.
 float PatchCorrelationAtInLaneOrder(const DepthImage& image, const Patch& stored, int dx, int dy) {
   const int cols = static_cast<int>(image.cols()), rows = static_cast<int>(image.rows());
@@ -493,7 +496,9 @@ float PatchCorrelationAtInLaneOrder(const DepthImage& image, const Patch& stored
   const int c0 = std::max(0, -x0), c1 = std::min(stored.width, cols - x0);
   const int r0 = std::max(0, -y0), r1 = std::min(stored.height, rows - y0);
   float total = 0.f, overlap_stored = 0.f;
-  for (int r = r0; r < r1; ++r) {
+  for (int k = 0; k < stored.height; ++k) {
+    const int r = PatchRowOrder(stored.height, k);
+    if (r < r0 || r >= r1) continue;
     float lane[4] = {0, 0, 0, 0}, lane_stored[4] = {0, 0, 0, 0};
     const int count = c1 - c0, whole = count / 4 * 4;
     for (int k = 0; k < count; ++k) {
@@ -511,6 +516,23 @@ float PatchCorrelationAtInLaneOrder(const DepthImage& image, const Patch& stored
 }
 
 bool SameBits(float a, float b) { return std::memcmp(&a, &b, sizeof(float)) == 0; }
+
+TEST(Correlation, RowsAreAddedInBlocksOfFourFromTheBottomUpThenTheTopRowsBottomUp) {
+  auto order = [](int height) {
+    std::vector<int> rows;
+    for (int k = 0; k < height; ++k) rows.push_back(PatchRowOrder(height, k));
+    return rows;
+  };
+  EXPECT_EQ(order(10), (std::vector<int>{6, 7, 8, 9, 2, 3, 4, 5, 1, 0}));
+  EXPECT_EQ(order(4), (std::vector<int>{0, 1, 2, 3}));
+  EXPECT_EQ(order(3), (std::vector<int>{2, 1, 0}));
+  EXPECT_EQ(order(1), (std::vector<int>{0}));
+  for (int height = 1; height <= 40; ++height) {
+    std::vector<int> rows = order(height);
+    std::sort(rows.begin(), rows.end());
+    for (int r = 0; r < height; ++r) ASSERT_EQ(rows[r], r) << "height " << height;
+  }
+}
 
 TEST(Correlation, KernelSumsInTheDocumentedLaneOrderBitForBitOnRandomPatchesAndShifts) {
   std::mt19937 rng(5);
