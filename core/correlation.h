@@ -85,10 +85,6 @@ struct Alignment {
   bool gave_up = false;
 };
 inline constexpr float kNoBound = std::numeric_limits<float>::infinity();
-Alignment AlignPatch(const DepthImage& image, const Patch& stored, int radius);
-// `give_up_at`: shifts are searched for a C below this only; when none has one, the result has
-// gave_up set. Otherwise the result is the one without a bound, except that a shift whose C is
-// within 1e-6 of the one it replaces may be ranked differently (both ignore smaller gains).
 // The statistics of a stored patch that the searches below need and that depend on the patch
 // alone: its sum, and the term its pixels add beyond the float row sums when the shifted patch
 // lies wholly inside the image. A model keeps them per representative, so that no frame's search
@@ -99,6 +95,10 @@ struct PatchStats {
 };
 PatchStats ComputePatchStats(const Patch& stored);
 
+Alignment AlignPatch(const DepthImage& image, const Patch& stored, int radius);
+// `give_up_at`: shifts are searched for a C below this only; when none has one, the result has
+// gave_up set. Otherwise the result is the one without a bound, except that a shift whose C is
+// within 1e-6 of the one it replaces may be ranked differently (both ignore smaller gains).
 // `stats` (may be null: then they are computed): ComputePatchStats(stored).
 Alignment AlignPatch(const CorrelationFrame& frame, const Patch& stored, int radius, float give_up_at = kNoBound,
                      const PatchStats* stats = nullptr);
