@@ -51,6 +51,7 @@ absl::Status TrackerOptions::Validate() const {
     return absl::InvalidArgumentError("acquire_body_below_heights must be in [0, 16]");
   }
   if (!(max_above_heights >= 0)) return absl::InvalidArgumentError("max_above_heights must be >= 0");
+  if (!(acquire_edge_correlation > 0)) return absl::InvalidArgumentError("acquire_edge_correlation must be positive");
   if (!(acquire_max_wider_fraction >= 0 && acquire_max_wider_fraction <= 1)) {
     return absl::InvalidArgumentError("acquire_max_wider_fraction must be in [0, 1]");
   }
@@ -295,7 +296,8 @@ absl::StatusOr<TrackResult> Tracker::TrackFrame(const DepthImage& frame, const I
   const bool acquiring = !was_tracking_;
   const bool check_body = acquiring && options_.acquire_body_below_heights > 0;
   const bool check_rows = acquiring && options_.acquire_max_wider_fraction < 1;
-  if (options_.require_head_silhouette || check_body || check_rows) {
+  const bool check_edge = acquiring && options_.acquire_edge_correlation < options_.acquire_correlation;
+  if (options_.require_head_silhouette || check_body || check_rows || check_edge) {
     const SilhouetteRows sil = CountSilhouetteRows(work_, win, options_.refinement);
     const bool no_head_here =
         options_.require_head_silhouette &&
@@ -305,7 +307,8 @@ absl::StatusOr<TrackResult> Tracker::TrackFrame(const DepthImage& frame, const I
         check_rows && sil.wider > options_.acquire_max_wider_fraction * (sil.head_wide + sil.wider);
     const bool nothing_below =
         check_body && !sil.reaches_bottom && sil.rows_below < options_.acquire_body_below_heights * win.height();
-    if (no_head_here || mostly_too_wide || nothing_below) {
+    const bool cut_by_edge = check_edge && sil.at_side_edge > 0 && best_c > options_.acquire_edge_correlation;
+    if (no_head_here || mostly_too_wide || nothing_below || cut_by_edge) {
       finish_lost(TrackStatus::kLost, 0.0);
       stamp(t2, t3, t3, t4);
       report_candidates();

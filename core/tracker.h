@@ -129,6 +129,18 @@ struct TrackerOptions {
   // movies' head-less frames a window on such an object with 1, 0 % with 0.5; 0.3 changed nothing
   // more; on seeds 1 and 2, 0.5 left success unchanged.)
   double acquire_max_wider_fraction = 0.5;
+  // Starting a track needs the best C at or below this (or acquire_correlation, when that is
+  // lower) when the run of head pixels under the window's centre column reaches the picture's left
+  // or right edge on any of the window's upper rows (SilhouetteRows::at_side_edge): a tall object
+  // that the edge cuts, left in the picture by a person who walked out beside it, passes for a head
+  // more easily than a whole one. A head coming back in at the edge still starts a track when it
+  // matches closely. (Choice: on the paper experiment, seeds 1 to 7, against none: no-head frames
+  // of the seen movies given a window 4.6 -> 2.7 % on average (seed 5: 22.4 -> 10.2 %); unseen
+  // success at IoU >= 0.7 82.2 -> 82.8 % (seed 6's movie whose track stayed on a round object:
+  // 73.5 -> 77.6 %) and the median recovery 1.5 -> 1.0 frames (seed 6: 4.0 -> 0.5); seen success
+  // 78.9 % on average before and after (-0.3 to +0.5 points per seed). 0.25 moved the no-head rate
+  // only to 4.3 %; 0.15 cost 0.3 points seen; refusing every such start cost 0.9 points seen.)
+  double acquire_edge_correlation = 0.2;
   // One-euro smoothing of the window and 3D centre; reset on re-acquisition.
   bool smoothing = false;
   OneEuroOptions smoothing_options;

@@ -111,6 +111,7 @@ SilhouetteRows CountSilhouetteRows(const DepthImage& f, const Window& w, const W
   for (int r = runs.first_row(), a, b; r < runs.end_row(); ++r) {
     if (!runs.Run(r, &a, &b)) continue;
     ++(b + 1 - a > o.max_run_widths * w.width() ? out.wider : out.head_wide);
+    out.at_side_edge += a == 0 || b + 1 == runs.cols();
   }
   runs.BelowWindow(w.y1, &out.rows_below, &out.reaches_bottom);
   out.rows_above = runs.RowsAboveWindow();

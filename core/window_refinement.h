@@ -68,10 +68,12 @@ Window RefineWindow(const DepthImage& foreground, const Window& w, const WindowR
 // the centre column continues above the window's top, counted from the first foreground pixel of
 // the read rows. And how many of the read rows have foreground at any depth under the centre
 // column; that count is filled in whenever the window is finite and its centre column lies in the
-// picture (centre_in_picture), even when the window holds no foreground.
+// picture (centre_in_picture), even when the window holds no foreground. And how many of the read
+// rows have their run, of either width, reach the picture's left or right edge (at_side_edge).
 struct SilhouetteRows {
   int head_wide = 0;
   int wider = 0;
+  int at_side_edge = 0;
   int rows_below = 0;
   bool reaches_bottom = false;
   int rows_above = 0;

@@ -112,6 +112,7 @@ TrackerOptions HandOptions(InterpolationMode mode = InterpolationMode::kFull) {
   o.require_head_silhouette = true;
   o.acquire_body_below_heights = 0;  // the test block floats: no body under it
   o.acquire_max_wider_fraction = 1;   // starting and keeping a track need the same silhouette
+  o.acquire_edge_correlation = 0.6;   // likewise at the picture's edge
   return o;
 }
 
@@ -513,6 +514,50 @@ TEST(Tracker, StartsATrackOnlyWhereMostOfTheWindowsUpperRowsAreHeadWide) {
   auto running_result = running.Track(shoulders, kK);
   ASSERT_TRUE(running_result.ok());
   EXPECT_EQ(running_result->status, TrackStatus::kTracking);
+}
+
+TEST(Tracker, StartsATrackCutByThePicturesEdgeOnlyOnACloseMatch) {
+  // The block's rows widened to the right edge (columns 4..15): its runs under the window's
+  // centre column are 12 wide, head-wide (at most 1.7 * 8), and reach the edge. The candidates'
+  // patches cover columns 4..11 only, so the best C is the block's, 1/11.
+  DepthImage cut = BlockFrame();
+  cut.block(4, 12, 8, 4).setConstant(1.0f);
+  TrackerOptions o = HandOptions(InterpolationMode::kFull);
+  Tracker without_check(ThreeCandidateModel(), o);
+  TrackDetail detail;
+  auto tracked = without_check.Track(cut, kK, 0, &detail);
+  ASSERT_TRUE(tracked.ok()) << tracked.status();
+  ASSERT_EQ(tracked->status, TrackStatus::kTracking);
+  ASSERT_NEAR(detail.best_correlation, 1.0 / 11, 1e-6);
+
+  o.acquire_edge_correlation = 0.05;  // below 1/11: not close enough at the edge
+  ASSERT_TRUE(o.Validate().ok());
+  Tracker strict(ThreeCandidateModel(), o);
+  auto lost = strict.Track(cut, kK, 0, &detail);
+  ASSERT_TRUE(lost.ok());
+  EXPECT_EQ(lost->status, TrackStatus::kLost);
+  EXPECT_EQ(lost->confidence, 0.0);
+  EXPECT_FALSE(detail.candidates.empty());  // what was considered is still reported
+  // The whole block, away from the edge, starts a track under the same options.
+  Tracker whole(ThreeCandidateModel(), o);
+  auto started = whole.Track(BlockFrame(), kK);
+  ASSERT_TRUE(started.ok());
+  EXPECT_EQ(started->status, TrackStatus::kTracking);
+  // A running track reaching the edge is kept: the rule is for starting one.
+  Tracker running(ThreeCandidateModel(), o);
+  running.SetPreviousWindow(Window{3, 3, 11, 11}, kK, kSize, kSize);
+  auto kept = running.Track(cut, kK);
+  ASSERT_TRUE(kept.ok());
+  EXPECT_EQ(kept->status, TrackStatus::kTracking);
+
+  o.acquire_edge_correlation = 0.1;  // above 1/11
+  Tracker lenient(ThreeCandidateModel(), o);
+  auto close = lenient.Track(cut, kK);
+  ASSERT_TRUE(close.ok());
+  EXPECT_EQ(close->status, TrackStatus::kTracking);
+
+  o.acquire_edge_correlation = 0;
+  EXPECT_FALSE(o.Validate().ok());
 }
 
 TEST(Tracker, ReportsLostWhenNothingLiesUnderTheWindowsCentreColumn) {

@@ -112,6 +112,22 @@ TEST(SilhouetteRows, CountsTheRowsOfABoardWiderThanTheWindowAsWider) {
   EXPECT_EQ(rows.wider, 8);
 }
 
+TEST(SilhouetteRows, CountTheRowsWhoseRunReachesThePicturesSideEdge) {
+  // The head of HeadAndBody is whole: no run reaches an edge.
+  EXPECT_EQ(CountSilhouetteRows(HeadAndBody(), Window{10, 6, 20, 18}, WindowRefinementOptions{}).at_side_edge, 0);
+  // The same head moved to the left edge (columns 0..9): the 8 upper rows reach it.
+  DepthImage left = DepthImage::Zero(32, 32);
+  left.block(6, 0, 12, 10).setConstant(1.0f);
+  const SilhouetteRows at_left = CountSilhouetteRows(left, Window{0, 6, 10, 18}, WindowRefinementOptions{});
+  EXPECT_EQ(at_left.at_side_edge, 8);
+  EXPECT_EQ(at_left.head_wide, 8);
+  // And to the right edge (columns 22..31), with its upper 3 rows one column short of it.
+  DepthImage right = DepthImage::Zero(32, 32);
+  right.block(6, 22, 12, 10).setConstant(1.0f);
+  right.block(6, 31, 3, 1).setZero();
+  EXPECT_EQ(CountSilhouetteRows(right, Window{22, 6, 32, 18}, WindowRefinementOptions{}).at_side_edge, 5);
+}
+
 TEST(SilhouetteRows, MeasureWhatContinuesBelowTheWindowInItsCentreColumn) {
   // Column 15 holds foreground on rows 6..31: the head, then the body down to the bottom row.
   const SilhouetteRows person = CountSilhouetteRows(HeadAndBody(), Window{10, 6, 20, 18}, WindowRefinementOptions{});
