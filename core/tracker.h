@@ -137,9 +137,10 @@ struct TrackerOptions {
   // matches closely. (Choice: on the paper experiment, seeds 1 to 7, against none: no-head frames
   // of the seen movies given a window 4.6 -> 2.7 % on average (seed 5: 22.4 -> 10.2 %); unseen
   // success at IoU >= 0.7 82.2 -> 82.8 % (seed 6, whose unseen track had stayed on a round
-  // object: 73.5 -> 77.6 %) and the median recovery 1.5 -> 1.0 frames (seed 6: 4.0 -> 0.5); seen success
-  // 78.9 % on average before and after (-0.3 to +0.5 points per seed). 0.25 moved the no-head rate
-  // only to 4.3 %; 0.15 cost 0.3 points seen; refusing every such start cost 0.9 points seen.)
+  // object: 73.5 -> 77.6 %) and the median recovery 1.5 -> 1.0 frames (seed 6: 4.0 -> 0.5);
+  // seen success 78.9 % on average before and after (-0.3 to +0.5 points per seed). 0.25 moved
+  // the no-head rate only to 4.3 %; 0.15 cost 0.3 points seen; refusing every such start cost
+  // 0.9 points seen.)
   double acquire_edge_correlation = 0.2;
   // One-euro smoothing of the window and 3D centre; reset on re-acquisition.
   bool smoothing = false;
