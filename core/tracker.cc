@@ -46,7 +46,9 @@ absl::Status TrackerOptions::Validate() const {
   if (!(acquire_correlation > 0 && acquire_correlation <= lost_correlation)) {
     return absl::InvalidArgumentError("acquire_correlation must be in (0, lost_correlation]");
   }
-  if (!(no_head_margin >= 0)) return absl::InvalidArgumentError("no_head_margin must be >= 0");
+  if (!(no_head_margin >= 0 && no_head_margin <= no_head_doubt_margin)) {
+    return absl::InvalidArgumentError("no_head_margin must be in [0, no_head_doubt_margin]");
+  }
   if (!(acquire_body_below_heights >= 0 && acquire_body_below_heights <= 16)) {
     return absl::InvalidArgumentError("acquire_body_below_heights must be in [0, 16]");
   }
@@ -171,6 +173,7 @@ absl::StatusOr<TrackResult> Tracker::TrackFrame(const DepthImage& frame, const I
   const Clock::time_point t3 = Clock::now();
 
   const bool no_head = match.best_no_head < options_.no_head_margin * match.best_head_no_window;
+  const bool doubt = !no_head && match.best_no_head < options_.no_head_doubt_margin * match.best_head_no_window;
   if (detail) {
     detail->no_head_vote = no_head;
     detail->best_head_distance = match.best_head_no_window;
@@ -285,7 +288,10 @@ absl::StatusOr<TrackResult> Tracker::TrackFrame(const DepthImage& frame, const I
                                              mapping_->WorkToInput(reps[dropped[i].rep].signature.window), true});
     }
   };
-  const double limit = was_tracking_ ? options_.lost_correlation : options_.acquire_correlation;
+  // Starting a track, or keeping one that a near no-head representative doubts, passes the
+  // acquisition rules.
+  const bool acquiring = !was_tracking_ || doubt;
+  const double limit = acquiring ? options_.acquire_correlation : options_.lost_correlation;
   if (best_c > limit) {
     finish_lost(TrackStatus::kLost, 0.5 * limit / best_c);
     stamp(t2, t3, t3, t4);
@@ -293,7 +299,6 @@ absl::StatusOr<TrackResult> Tracker::TrackFrame(const DepthImage& frame, const I
     return result;
   }
 
-  const bool acquiring = !was_tracking_;
   const bool check_body = acquiring && options_.acquire_body_below_heights > 0;
   const bool check_rows = acquiring && options_.acquire_max_wider_fraction < 1;
   const bool check_edge = acquiring && options_.acquire_edge_correlation < options_.acquire_correlation;

@@ -80,9 +80,18 @@ struct TrackerOptions {
   // 24.2 -> 14.1 % seen (seeds 2, 3: 7.0 -> 7.0, 18.3 -> 16.7 %), at a cost of 0.1 to 0.7 points of
   // success at IoU >= 0.7 and 0.5; the median recovery stayed at 2.0 frames.)
   double acquire_correlation = 0.3;
-  // A "no head" representative nearer than this factor times the best head representative's D
-  // (both without the window term) reports the head lost.
-  double no_head_margin = 1.0;
+  // A "no head" representative nearer than no_head_margin times the best head representative's D
+  // (both without the window term) reports the head lost. One nearer than no_head_doubt_margin
+  // times it, but not that near, casts doubt: the frame must then pass what starting a track
+  // passes (acquire_correlation and the acquisition checks below), even while tracking. A pose the
+  // training movies lack puts every representative far, and there the nearest no-head one often
+  // wins narrowly while the head candidates still correlate well. (Choice: on the paper
+  // experiment, seeds 1 to 7, margins 0.8 and 1.0 against the plain vote at 1.0: success at
+  // IoU >= 0.7 seen 78.9 -> 79.5 % (+0.0 to +1.1 points per seed), unseen 82.8 -> 83.0 %, at
+  // IoU >= 0.5 seen 87.2 -> 88.0 %; no-head frames given a window 2.7 % before and after, on every
+  // seed. A plain vote at 0.8 gained as much seen but gave 3.2 % of the no-head frames a window.)
+  double no_head_margin = 0.8;
+  double no_head_doubt_margin = 1.0;
   // Free the per-frame buffers (working image, summed-area table, component labels: about 90 KB
   // at 64x64) after every frame, so that a tracker between frames holds only its temporal state.
   // For servers with many open, mostly idle streams; costs a few allocations per frame, and

@@ -595,6 +595,16 @@ TEST(Tracker, ReportsLostWhenTheForegroundContinuesFarAboveTheWindow) {
   EXPECT_EQ(lost->status, TrackStatus::kLost);
 }
 
+TEST(TrackerOptions, RejectANoHeadMarginBeyondTheDoubtMargin) {
+  TrackerOptions o;
+  o.no_head_margin = o.no_head_doubt_margin + 0.1;
+  EXPECT_EQ(o.Validate().code(), absl::StatusCode::kInvalidArgument);
+  o.no_head_margin = -0.1;
+  EXPECT_EQ(o.Validate().code(), absl::StatusCode::kInvalidArgument);
+  o.no_head_margin = o.no_head_doubt_margin;
+  EXPECT_TRUE(o.Validate().ok());
+}
+
 TEST(TrackerOptions, RejectAnAcquireCorrelationLooserThanTheLostOne) {
   TrackerOptions o;
   o.acquire_correlation = o.lost_correlation * 2;
@@ -625,6 +635,55 @@ TEST(Tracker, ANearerNoHeadRepresentativeReportsLost) {
   ASSERT_TRUE(r2.ok());
   EXPECT_EQ(r2->status, TrackStatus::kTracking);
   EXPECT_FALSE(detail.no_head_vote);
+}
+
+TEST(Tracker, KeepsARunningTrackThatANearNoHeadRepresentativeDoubtsOnlyOnAnAcquiringCorrelation) {
+  // The head representative has D = 1.0 and C = 1/11; the no-head one D = 0.9: inside the doubt
+  // band [0.8, 1.0) of the best head D, so it casts doubt but does not vote.
+  Representative doubting = Rep(101.8f, Window{}, HalfPatch(4, 4, 1.0f));
+  doubting.negative = true;
+  const Representative head = Rep(102.f, Window{3, 3, 11, 11}, HalfPatch(4, 4, 1.2f));
+  TrackerOptions o = HandOptions(InterpolationMode::kFull);
+  o.no_head_margin = 0.8;
+  o.no_head_doubt_margin = 1.0;
+  o.acquire_correlation = 0.05;  // below C = 1/11, which the lost limit of 0.6 keeps
+  ASSERT_TRUE(o.Validate().ok());
+  const DepthImage frame = BlockFrame();
+  const int cols = static_cast<int>(frame.cols()), rows = static_cast<int>(frame.rows());
+  auto track_running = [&](std::vector<Representative> reps, const TrackerOptions& options, TrackDetail* detail) {
+    Tracker tracker(MakeModel(std::move(reps)), options);
+    tracker.SetPreviousWindow(Window{3, 3, 11, 11}, kK, cols, rows);
+    return tracker.Track(frame, kK, 0, detail);
+  };
+  TrackDetail detail;
+  auto doubted = track_running({head, doubting}, o, &detail);
+  ASSERT_TRUE(doubted.ok()) << doubted.status();
+  EXPECT_FALSE(detail.no_head_vote);
+  EXPECT_NEAR(detail.best_no_head_distance, 0.9, 1e-4);
+  EXPECT_NEAR(detail.best_head_distance, 1.0, 1e-4);
+  EXPECT_EQ(doubted->status, TrackStatus::kLost);
+  // Confidence 0.5 * acquire_correlation / C = 0.5 * 0.05 * 11 = 0.275.
+  EXPECT_NEAR(doubted->confidence, 0.275, 1e-6);
+
+  // Without the doubt band the same running track is kept on the lost limit.
+  TrackerOptions plain = o;
+  plain.no_head_doubt_margin = 0.8;
+  auto kept = track_running({head, doubting}, plain, &detail);
+  ASSERT_TRUE(kept.ok());
+  EXPECT_EQ(kept->status, TrackStatus::kTracking);
+  // And with the doubt, a correlation within the acquire limit keeps it too.
+  TrackerOptions loose = o;
+  loose.acquire_correlation = 0.1;
+  auto close = track_running({head, doubting}, loose, &detail);
+  ASSERT_TRUE(close.ok());
+  EXPECT_EQ(close->status, TrackStatus::kTracking);
+  // A no-head representative below the vote margin reports the head lost whatever C is.
+  Representative voting = doubting;
+  voting.signature.mean_cm = 101.4f;  // D = 0.7 < 0.8
+  auto voted = track_running({head, voting}, loose, &detail);
+  ASSERT_TRUE(voted.ok());
+  EXPECT_EQ(voted->status, TrackStatus::kLost);
+  EXPECT_TRUE(detail.no_head_vote);
 }
 
 TEST(Tracker, TracksAHigherResolutionFrameInInputPixels) {
