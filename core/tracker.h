@@ -76,10 +76,14 @@ struct TrackerOptions {
   // Starting a track (the first frame, or after a loss) needs the best C at or below this, which is
   // stricter than lost_correlation: hysteresis, so that clutter or a headless torso that
   // resembles a head only loosely is not picked up while a real head, once found, keeps its track.
-  // (Choice: 0.3 against 0.5, i.e. none, on the paper experiment: no-head frames given a window
-  // 24.2 -> 14.1 % seen (seeds 2, 3: 7.0 -> 7.0, 18.3 -> 16.7 %), at a cost of 0.1 to 0.7 points of
-  // success at IoU >= 0.7 and 0.5; the median recovery stayed at 2.0 frames.)
-  double acquire_correlation = 0.3;
+  // (Choice: when this was the only rule for starting a track, 0.3 against 0.5, i.e. none, on the
+  // paper experiment: no-head frames given a window 24.2 -> 14.1 % seen (seeds 2, 3: 7.0 -> 7.0,
+  // 18.3 -> 16.7 %), at a cost of 0.1 to 0.7 points of success at IoU >= 0.7 and 0.5. With the
+  // acquisition checks below, 0.4 against 0.3 on seeds 1 to 7: success at IoU >= 0.7 seen 79.5 ->
+  // 80.1 %, unseen 83.0 -> 83.7 %, at IoU >= 0.5 seen 88.0 -> 88.9 %, unseen 87.1 -> 88.1 %, no
+  // seed lower on any of them; no-head frames given a window 2.7 -> 2.9 % (one frame of seed 7);
+  // 0.45 gave 3.3 %.)
+  double acquire_correlation = 0.4;
   // A "no head" representative nearer than no_head_margin times the best head representative's D
   // (both without the window term) reports the head lost. One nearer than no_head_doubt_margin
   // times it, but not that near, casts doubt: the frame must then pass what starting a track
