@@ -140,6 +140,7 @@ absl::Status TrainerOptions::Validate() const {
   if (!(min_foreground_fraction >= 0 && min_foreground_fraction < 1)) {
     return absl::InvalidArgumentError("min_foreground_fraction must be in [0, 1)");
   }
+  if (!(max_head_dz_m > 0)) return absl::InvalidArgumentError("max_head_dz_m must be positive");
   if (!(patch_margin_fraction >= 0 && patch_margin_fraction <= 1)) {
     return absl::InvalidArgumentError("patch_margin_fraction must be in [0, 1]");
   }
@@ -163,12 +164,12 @@ std::string TrainerOptions::ToText() const {
       "distance.k1..k5=%g,%g,%g,%g,%g\nclustering.grid_px=%g\nclustering.depth_bin_m=%g\n"
       "clustering.initial_k_fraction=%g\nclustering.min_members=%d\nclustering.max_iterations=%d\n"
       "clustering.seed=%d\nlearn_no_head=%d\nnegative_stride=%d\nmirror=%d\nscale_augment=%s\n"
-      "min_foreground_fraction=%g\npatch_margin_fraction=%g\ndefault_head_dz_m=%g\n",
+      "min_foreground_fraction=%g\npatch_margin_fraction=%g\ndefault_head_dz_m=%g\nmax_head_dz_m=%g\n",
       working_width, working_height, s.near_m, s.far_m, s.connect_step_m, s.min_component_fraction,
       s.keep_depth_band_m, signature.k_depth_m, d.k1_mean, d.k2_stddev, d.k3_window, d.k4_rows, d.k5_cols,
       c.grid_px, c.depth_bin_m, c.initial_k_fraction, c.min_members, c.max_iterations, c.seed, learn_no_head,
       negative_stride, mirror, scale_augment.empty() ? "none" : absl::StrJoin(scale_augment, ","),
-      min_foreground_fraction, patch_margin_fraction, default_head_dz_m);
+      min_foreground_fraction, patch_margin_fraction, default_head_dz_m, max_head_dz_m);
 }
 
 Intrinsics WorkingIntrinsics(int input_width, int input_height, const Intrinsics& in, int work_width,
@@ -363,7 +364,8 @@ absl::StatusOr<std::shared_ptr<const Model>> TrainModel(const std::vector<const 
           out.head_du = static_cast<float>((uw - w.center_x()) / std::max(1.0, w.width()));
           out.head_dv = static_cast<float>((vw - w.center_y()) / std::max(1.0, w.height()));
           // A head `scale` times as large has its centre that much farther behind its surface.
-          out.head_dz_m = static_cast<float>(t.scale * (label.head->z_m - *surface));
+          const double dz = label.head->z_m - *surface;
+          out.head_dz_m = static_cast<float>(t.scale * (dz <= options.max_head_dz_m ? dz : options.default_head_dz_m));
         } else {
           out.head_dz_m = static_cast<float>(options.default_head_dz_m);
         }

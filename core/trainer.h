@@ -74,6 +74,18 @@ struct TrainerOptions {
   double patch_margin_fraction = 0.15;
   // Surface-to-centre depth offset used when a label has no 3D centre: about half a head's depth.
   double default_head_dz_m = 0.09;
+  // A labelled frame whose head centre lies farther than this behind the surface depth in its
+  // window learns default_head_dz_m instead: a head's centre lies about half a head's length
+  // behind its nearest surface, hair included, so the surface there is something in front of the
+  // head, such as a hand or a chair back. Its offset would put the centre of an unhidden head that
+  // matches the frame that much too far. (Choice: on the paper experiment, seeds 1 to 7, 239 of
+  // seed 7's 1,422 head representatives had more, up to 0.29 m. Against no limit: median 3D error
+  // seen 25.1 -> 23.9 mm, unseen 24.5 -> 21.5 mm, seed 7's unseen movies 34.7 -> 23.0 mm, no seed
+  // above 26.4 mm, the head scan lower on every seed (seed 7: 51.4 -> 42.4 mm). A variant that
+  // tested the scaled copies' offsets gave 23.8 / 21.5 mm at 0.12 and 24.4 / 22.4 mm at 0.18, and
+  // clamping the offset at 0.15 instead of replacing it 25.5 / 24.6 mm. Windows do not depend on
+  // it.)
+  double max_head_dz_m = 0.15;
   // Worker threads for preprocessing and clustering; 0 means hardware concurrency.
   int threads = 0;
 

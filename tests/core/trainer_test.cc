@@ -164,6 +164,60 @@ TEST(PatchMargin, StoredPatchesCoverTheHeadWindowGrownAtTheSidesAndTopButNotTheB
   }
 }
 
+// The head centre of every labelled frame placed `behind_m` behind the head block's surface
+// (about 1.01 m deep inside the window), on the window's centre ray.
+LabelledSequence PersonWithCentresBehind(double behind_m) {
+  LabelledSequence s = PersonWithShelf();
+  const Intrinsics& k = s.info.intrinsics;
+  for (FrameLabel& l : s.labels) {
+    const double z = 1.01 + behind_m;
+    l.head = Point3{(l.window.center_x() - k.cx_px) * z / k.fx_px, (l.window.center_y() - k.cy_px) * z / k.fy_px, z};
+  }
+  return s;
+}
+
+std::vector<float> LearnedOffsets(double behind_m, double max_head_dz_m) {
+  const LabelledSequence seq = PersonWithCentresBehind(behind_m);
+  TrainerOptions o;
+  o.threads = 1;
+  o.negative_stride = 0;
+  o.learn_person_classifier = false;
+  o.segmentation.keep_depth_band_m = 0.5;
+  o.scale_augment.clear();  // the default offset is scaled with a copy's head
+  o.max_head_dz_m = max_head_dz_m;
+  auto model = TrainModel({&seq}, o);
+  EXPECT_TRUE(model.ok()) << model.status();
+  std::vector<float> dz;
+  if (!model.ok()) return dz;
+  for (const Representative& r : (*model)->representatives()) {
+    if (!r.negative) dz.push_back(r.head_dz_m);
+  }
+  return dz;
+}
+
+TEST(HeadOffset, IsLearnedFromTheLabelledCentreBehindTheWindowsSurface) {
+  const std::vector<float> dz = LearnedOffsets(0.08, 0.15);
+  ASSERT_FALSE(dz.empty());
+  for (const float d : dz) EXPECT_NEAR(d, 0.08, 0.01);
+}
+
+TEST(HeadOffset, FarBeyondTheLimitIsReplacedByTheDefaultSinceTheSurfaceIsThenSomethingInFront) {
+  // 0.3 m: the window's surface is an occluder, not the head.
+  const std::vector<float> dz = LearnedOffsets(0.30, 0.15);
+  ASSERT_FALSE(dz.empty());
+  for (const float d : dz) EXPECT_FLOAT_EQ(d, static_cast<float>(TrainerOptions{}.default_head_dz_m));
+  // A looser limit keeps what the labels say.
+  for (const float d : LearnedOffsets(0.30, 0.5)) EXPECT_NEAR(d, 0.30, 0.01);
+}
+
+TEST(HeadOffset, ANonPositiveLimitIsRejected) {
+  for (const double m : {0.0, -0.1, std::nan("")}) {
+    TrainerOptions o;
+    o.max_head_dz_m = m;
+    EXPECT_FALSE(o.Validate().ok()) << m;
+  }
+}
+
 TEST(PatchMargin, AMarginOutsideZeroToOneIsRejected) {
   for (const double f : {-0.1, 1.5, std::nan("")}) {
     TrainerOptions o;
