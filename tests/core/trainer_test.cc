@@ -207,7 +207,9 @@ TEST(HeadOffset, FarBeyondTheLimitIsReplacedByTheDefaultSinceTheSurfaceIsThenSom
   ASSERT_FALSE(dz.empty());
   for (const float d : dz) EXPECT_FLOAT_EQ(d, static_cast<float>(TrainerOptions{}.default_head_dz_m));
   // A looser limit keeps what the labels say.
-  for (const float d : LearnedOffsets(0.30, 0.5)) EXPECT_NEAR(d, 0.30, 0.01);
+  const std::vector<float> kept = LearnedOffsets(0.30, 0.5);
+  ASSERT_FALSE(kept.empty());
+  for (const float d : kept) EXPECT_NEAR(d, 0.30, 0.01);
 }
 
 TEST(HeadOffset, ANonPositiveLimitIsRejected) {
