@@ -57,7 +57,7 @@ absl::Status TrackerOptions::Validate() const {
   if (!(acquire_max_wider_fraction >= 0 && acquire_max_wider_fraction <= 1)) {
     return absl::InvalidArgumentError("acquire_max_wider_fraction must be in [0, 1]");
   }
-  return absl::OkStatus();
+  return static_scene.Validate();
 }
 
 Tracker::Tracker(std::shared_ptr<const Model> model, TrackerOptions options)
@@ -66,12 +66,14 @@ Tracker::Tracker(std::shared_ptr<const Model> model, TrackerOptions options)
       options_(options),
       segmenter_(model_->config().segmentation, model_->config().working_intrinsics.fx_px,
                  model_->config().working_intrinsics.fy_px),
-      filter_(options.smoothing_options) {}
+      filter_(options.smoothing_options),
+      static_scene_(options.static_scene) {}
 
 void Tracker::Reset() {
   has_previous_ = false;
   was_tracking_ = false;
   filter_.Reset();
+  static_scene_.Reset();
 }
 
 absl::Status Tracker::PrepareMapping(int width, int height, const Intrinsics& k) {
@@ -125,6 +127,8 @@ absl::StatusOr<TrackResult> Tracker::TrackFrame(const DepthImage& frame, const I
   mapping_->Reduce(frame, &work_);
   const Clock::time_point t1 = Clock::now();
   const bool guided = options_.guided_segmentation && has_previous_ && was_tracking_;
+  // The still scene learns from the whole picture, before segmentation drops the clutter.
+  if (has_previous_ && was_tracking_) static_scene_.Update(work_, previous_work_);
   const SegmentationResult seg = segmenter_.Segment(
       &work_, nullptr, cfg.person_classifier ? &*cfg.person_classifier : nullptr, guided ? &previous_work_ : nullptr);
   const Clock::time_point t2 = Clock::now();
@@ -221,11 +225,16 @@ absl::StatusOr<TrackResult> Tracker::TrackFrame(const DepthImage& frame, const I
       dropped[dropped_count++] = Dropped{m.representative, m.distance, give_up_at};
       continue;
     }
-    aligned_one = true;
-    best_c = std::min<double>(best_c, a.correlation);
     const Representative& rep = reps[m.representative];
     Window proposal = Shifted(rep.signature.window, a.dx + (options_.subpixel ? a.sub_dx : 0.f),
                               a.dy + (options_.subpixel ? a.sub_dy : 0.f));
+    // A candidate whose window lies on still clutter neither weighs nor counts toward the best C.
+    if (static_scene_.IsStatic(work_, proposal)) {
+      dropped[dropped_count++] = Dropped{m.representative, m.distance, a.correlation};
+      continue;
+    }
+    aligned_one = true;
+    best_c = std::min<double>(best_c, a.correlation);
     if (options_.depth_scaling && rep.surface_m > 0) {
       if (const std::optional<float> z = SurfaceDepth(work_, proposal); z && *z > 0) {
         const double s = std::clamp(static_cast<double>(rep.surface_m) / *z, 0.6, 1.6);

@@ -18,6 +18,7 @@
 #include "core/segmentation.h"
 #include "core/signature.h"
 #include "core/smoothing.h"
+#include "core/static_scene.h"
 #include "core/types.h"
 #include "core/window_refinement.h"
 
@@ -155,6 +156,19 @@ struct TrackerOptions {
   // the no-head rate only to 4.3 %; 0.15 cost 0.3 points seen; refusing every such start cost
   // 0.9 points seen.)
   double acquire_edge_correlation = 0.2;
+  // Candidates whose aligned window lies on still clutter are dropped (weight 0, and their C does
+  // not count toward the best one): a window whose foreground is mostly depths that stood
+  // unchanged for many frames while the head was tracked elsewhere (StaticScene). A tall object
+  // beside the person looks like a head once the person has gone, and a track used to stay on it.
+  // The memory learns from the whole working picture, before segmentation, only while a head is
+  // tracked, and never in the columns around it; it holds 3 bytes per working pixel (12 KB at
+  // 64x64) for as long as the tracker lives. static_scene.enabled = false turns it off.
+  // (Choice: on the paper experiment, seeds 1 to 7, against none: no-head frames given a window
+  // 2.9 -> 1.4 % seen (seed 5: 10.2 -> 0.0 %) and 7.6 -> 0.5 % unseen (seed 6: 50 -> 0 %);
+  // success at IoU >= 0.7 seen 80.1 -> 80.3 %, unseen 83.7 -> 83.8 %, head scan 53.9 -> 54.1 %,
+  // no seed lower on any of them. Dropping only the interpolated window instead of candidates
+  // cost seed 6's unseen movies 1.5 points, whose person came back while the object still matched.)
+  StaticSceneOptions static_scene;
   // One-euro smoothing of the window and 3D centre; reset on re-acquisition.
   bool smoothing = false;
   OneEuroOptions smoothing_options;
@@ -169,8 +183,9 @@ struct Candidate {
   double correlation = 0;  // C
   double weight = 0;       // normalized interpolation weight
   Window window;           // input pixels
-  // Dropped by TrackerOptions::drop_correlation_ratio: weight 0, the window is the unshifted one,
-  // and `correlation` is the bound that no shift of its coarse grid got below.
+  // Dropped (weight 0). By TrackerOptions::drop_correlation_ratio: the window is the unshifted
+  // one, and `correlation` is the bound that no shift of its coarse grid got below. On still
+  // clutter (TrackerOptions::static_scene): `correlation` is its C, the window unshifted too.
   bool dropped = false;
 };
 
@@ -197,7 +212,7 @@ class Tracker {
   absl::StatusOr<TrackResult> Track(const DepthImage& frame, const Intrinsics& intrinsics, double dt_s = 0,
                                     TrackDetail* detail = nullptr);
 
-  // Forgets the previous window, as after a loss.
+  // Forgets the previous window, as after a loss, and what it learned of the still scene.
   void Reset();
   // Seeds the previous window (input pixels), e.g. from a stateless request. A window with a
   // non-finite coordinate is ignored; coordinates beyond the picture by more than its size are
@@ -229,6 +244,7 @@ class Tracker {
   Window previous_work_;
   bool was_tracking_ = false;
   OneEuroFilter<7> filter_;
+  StaticScene static_scene_;
 };
 
 }  // namespace headtrack

@@ -686,6 +686,64 @@ TEST(Tracker, KeepsARunningTrackThatANearNoHeadRepresentativeDoubtsOnlyOnAnAcqui
   EXPECT_TRUE(detail.no_head_vote);
 }
 
+TEST(Tracker, DropsCandidatesOnDepthsThatStoodStillWhileTheHeadWasTrackedElsewhere) {
+  // The block stands still while the tracked head is said to be at the top right, beyond the
+  // columns the still scene leaves out around it (none here). After stable_frames frames the
+  // block is still clutter: every candidate is dropped, and the head is lost.
+  TrackerOptions o = HandOptions(InterpolationMode::kFull);
+  o.static_scene.exclude_widths = 0;
+  o.static_scene.stable_frames = 5;
+  const Window elsewhere{13, 0, 16, 3};
+  Tracker tracker(ThreeCandidateModel(), o);
+  TrackDetail detail;
+  for (int i = 1; i < 5; ++i) {
+    tracker.SetPreviousWindow(elsewhere, kK, kSize, kSize);
+    auto r = tracker.Track(BlockFrame(), kK, 0, &detail);
+    ASSERT_TRUE(r.ok());
+    ASSERT_EQ(r->status, TrackStatus::kTracking) << "frame " << i;
+  }
+  tracker.SetPreviousWindow(elsewhere, kK, kSize, kSize);
+  auto still = tracker.Track(BlockFrame(), kK, 0, &detail);
+  ASSERT_TRUE(still.ok());
+  EXPECT_EQ(still->status, TrackStatus::kLost);
+  ASSERT_EQ(detail.candidates.size(), 3u);
+  for (const Candidate& c : detail.candidates) {
+    EXPECT_TRUE(c.dropped);
+    EXPECT_EQ(c.weight, 0.0);
+  }
+  EXPECT_NEAR(detail.candidates[0].correlation, 1.0 / 11, 1e-6);  // its C is still reported
+  EXPECT_EQ(detail.best_correlation, kNoCorrelation);
+
+  // Without the still scene the same frames keep their track.
+  o.static_scene.enabled = false;
+  Tracker blind(ThreeCandidateModel(), o);
+  for (int i = 0; i < 5; ++i) {
+    blind.SetPreviousWindow(elsewhere, kK, kSize, kSize);
+    auto r = blind.Track(BlockFrame(), kK);
+    ASSERT_TRUE(r.ok());
+    EXPECT_EQ(r->status, TrackStatus::kTracking) << "frame " << i;
+  }
+  // Reset() forgets the still scene as well.
+  tracker.Reset();
+  tracker.SetPreviousWindow(elsewhere, kK, kSize, kSize);
+  auto fresh = tracker.Track(BlockFrame(), kK);
+  ASSERT_TRUE(fresh.ok());
+  EXPECT_EQ(fresh->status, TrackStatus::kTracking);
+}
+
+TEST(Tracker, KeepsTheTrackOfAHeadThatSitsStill) {
+  // The tracked head itself is never learned as still, however long it stays put.
+  TrackerOptions o = HandOptions(InterpolationMode::kFull);
+  o.static_scene.exclude_widths = 0;
+  o.static_scene.stable_frames = 2;
+  Tracker tracker(ThreeCandidateModel(), o);
+  for (int i = 0; i < 30; ++i) {
+    auto r = tracker.Track(BlockFrame(), kK);
+    ASSERT_TRUE(r.ok());
+    ASSERT_EQ(r->status, TrackStatus::kTracking) << "frame " << i;
+  }
+}
+
 TEST(Tracker, TracksAHigherResolutionFrameInInputPixels) {
   // The same scene seen by a 32x32 camera with the same field of view: every working pixel
   // covers 2x2 input pixels, so the reduced frame equals BlockFrame() and the window doubles.
@@ -768,6 +826,9 @@ TEST(TrackerOptions, ValidateRejectsOutOfRangeValues) {
     o.acquire_max_wider_fraction = fraction;
     EXPECT_FALSE(o.Validate().ok()) << fraction;
   }
+  o = TrackerOptions{};
+  o.static_scene.stable_frames = 0;
+  EXPECT_FALSE(o.Validate().ok());
 }
 
 }  // namespace
