@@ -41,6 +41,7 @@ cols = [("seen >=0.7", "seen/full_method", "success_70", 100), ("seen >=0.5", "s
         ("unseen >=0.7", "unseen/full_method", "success_70", 100), ("unseen >=0.5", "unseen/full_method", "success_50", 100),
         ("scan >=0.7", "scan_head/full_method", "success_70", 100),
         ("no-head windows seen", "seen/full_method", "false_window_rate", 100),
+        ("no-head windows unseen", "unseen/full_method", "false_window_rate", 100),
         ("3D seen mm", "seen/full_method", "error_3d_mm_median", 1), ("3D unseen mm", "unseen/full_method", "error_3d_mm_median", 1),
         ("recovery unseen", "unseen/full_method", "recovery_frames_median", 1)]
 rows = []

@@ -30,11 +30,13 @@ flags:
   --smoothing           one-euro smoothing of the window and 3D centre
   --mode M              full (default), nearest or no-correlation (ablations)
   --drop-ratio R        drop candidates that cannot correlate within R times the best C before
-                        them (default 2.5; 0 aligns every candidate to the end))" HT_REMOTE_SECURITY_USAGE;
+                        them (default 2.5; 0 aligns every candidate to the end)
+  --no-static-scene     do not drop candidates on still clutter (depths that held for 15 frames
+                        away from the tracked head))" HT_REMOTE_SECURITY_USAGE;
 
 int RunTrack(const std::vector<std::string>& args) {
   FlagParser flags;
-  flags.Value("model").Value("out").Value("server").Value("model-name").Value("mode").Value("drop-ratio").Bool("smoothing");
+  flags.Value("model").Value("out").Value("server").Value("model-name").Value("mode").Value("drop-ratio").Bool("smoothing").Bool("no-static-scene");
   DeclareRemoteSecurityFlags(flags);
   if (auto s = flags.Parse(args); !s.ok()) return Usage("track", std::string(s.message()), kUsage);
   if (!flags.Has("out")) return Usage("track", "--out RESULTS.csv is required", kUsage);

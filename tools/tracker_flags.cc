@@ -7,6 +7,7 @@ namespace headtrack::tools {
 absl::StatusOr<TrackerOptions> TrackerOptionsFromFlags(const FlagParser& flags) {
   TrackerOptions o;
   o.smoothing = flags.GetBool("smoothing");
+  o.static_scene.enabled = !flags.GetBool("no-static-scene");
   const std::string mode = flags.Get("mode", "full");
   if (mode == "full") {
     o.mode = InterpolationMode::kFull;

@@ -1,5 +1,5 @@
-// Tracker options from command-line flags (--smoothing, --mode, --drop-ratio), shared by track and
-// render.
+// Tracker options from command-line flags (--smoothing, --mode, --drop-ratio, --no-static-scene),
+// shared by track and render.
 // Errors: InvalidArgument for an unknown --mode or a --drop-ratio that is not a number, 0 or >= 1.
 #ifndef HEADTRACK_TOOLS_TRACKER_FLAGS_H_
 #define HEADTRACK_TOOLS_TRACKER_FLAGS_H_

@@ -1,5 +1,5 @@
 // Tests the `headtrack track` command's tracker flags end to end: a quick simulated movie, a model
-// trained on it, and the --drop-ratio values it accepts and refuses.
+// trained on it, the --drop-ratio values it accepts and refuses, and --no-static-scene.
 #include <string>
 
 #include "core/file_util.h"
@@ -35,6 +35,24 @@ TEST_F(TrackCommand, TracksWithoutDroppingAtADropRatioOfZeroAndRefusesOneBetween
   // A server tracks with its own options, so the flag is refused before connecting.
   EXPECT_NE(RunHeadtrack("track --server 127.0.0.1:1 --out " + tmp.Sub("bad.csv") + " --drop-ratio 3 " + movie, log, &out), 0);
   EXPECT_NE(out.find("--drop-ratio is not available with --server"), std::string::npos) << out;
+}
+
+TEST_F(TrackCommand, TracksWithoutTheStillSceneOnRequestButNotThroughAServer) {
+  ScopedTempDir tmp;
+  const std::string log = tmp.Sub("log.txt");
+  std::string out, movie, model;
+  ASSERT_TRUE(cli_test::SimulateAndTrainQuick(tmp.path(), log, &movie, &model)) << io_test::ReadFileBytes(log);
+  ASSERT_EQ(RunHeadtrack("track --model " + model + " --out " + tmp.Sub("blind.csv") + " --no-static-scene " + movie,
+                         log, &out), 0) << out;
+  EXPECT_TRUE(PathExists(tmp.Sub("blind.csv")));
+  ASSERT_EQ(RunHeadtrack("render --model " + model + " --out " + tmp.Sub("blind.png") + " --no-static-scene " + movie,
+                         log, &out), 0) << out;
+  EXPECT_TRUE(PathExists(tmp.Sub("blind.png")));
+
+  EXPECT_NE(RunHeadtrack("track --server 127.0.0.1:1 --out " + tmp.Sub("bad.csv") + " --no-static-scene " + movie, log,
+                         &out), 0);
+  EXPECT_NE(out.find("--no-static-scene is not available with --server"), std::string::npos) << out;
+  EXPECT_FALSE(PathExists(tmp.Sub("bad.csv")));
 }
 
 }  // namespace
