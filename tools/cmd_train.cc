@@ -28,7 +28,7 @@ flags:
   --depth-bin-m M          location bucket depth (default 0.15)
   --min-members N          smallest cluster kept (default 2)
   --no-mirror              do not also learn left-right mirrored frames
-  --no-scale-augment       do not also learn copies of frames with the person 0.88 times as large
+  --no-scale-augment       do not also learn copies of frames with the person 0.88 and 0.8 times as large
   --patch-margin F         correlation patches reach F of the head window's size beyond its sides
                            and top (default 0.15; 0: the window itself)
   --threads N              worker threads (default: all cores)
