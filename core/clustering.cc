@@ -23,12 +23,41 @@ Eigen::MatrixXf SquaredDistances(const Eigen::MatrixXf& x, const Eigen::MatrixXf
   return d.cwiseMax(0.0f);
 }
 
+// The squared distance of every row of x to `c`: (x.rowwise() - c).rowwise().squaredNorm(), with
+// each row's terms added in the same order (column 0 first), so bit for bit the same, but read
+// column by column: x is column-major, and a row-by-row walk strides through memory (it was most
+// of the k-means++ seeding's time on large buckets).
+void RowDistancesTo(const Eigen::MatrixXf& x, const Eigen::RowVectorXf& c, Eigen::VectorXf* out) {
+  const Eigen::Index n = x.rows(), dims = x.cols();
+  out->resize(n);
+  if (dims == 0) {
+    out->setZero();
+    return;
+  }
+  float* acc = out->data();
+  const float* col = x.data();
+  const float c0 = c[0];
+  for (Eigen::Index i = 0; i < n; ++i) {
+    const float t = col[i] - c0;
+    acc[i] = t * t;
+  }
+  for (Eigen::Index d = 1; d < dims; ++d) {
+    col = x.data() + d * n;
+    const float cd = c[d];
+    for (Eigen::Index i = 0; i < n; ++i) {
+      const float t = col[i] - cd;
+      acc[i] += t * t;
+    }
+  }
+}
+
 Eigen::MatrixXf KMeansPlusPlus(const Eigen::MatrixXf& x, int k, std::mt19937_64& rng) {
   const int n = static_cast<int>(x.rows());
   Eigen::MatrixXf c(k, x.cols());
   int first = static_cast<int>(Uniform(rng) * n);
   c.row(0) = x.row(first);
-  Eigen::VectorXf best = (x.rowwise() - c.row(0)).rowwise().squaredNorm();
+  Eigen::VectorXf best, next;
+  RowDistancesTo(x, c.row(0), &best);
   for (int j = 1; j < k; ++j) {
     const double total = best.cast<double>().sum();
     int pick = 0;
@@ -42,7 +71,8 @@ Eigen::MatrixXf KMeansPlusPlus(const Eigen::MatrixXf& x, int k, std::mt19937_64&
       }
     }
     c.row(j) = x.row(pick);
-    best = best.cwiseMin((x.rowwise() - c.row(j)).rowwise().squaredNorm());
+    RowDistancesTo(x, c.row(j), &next);
+    best = best.cwiseMin(next);
   }
   return c;
 }
@@ -52,20 +82,38 @@ void Lloyd(const Eigen::MatrixXf& x, Eigen::MatrixXf* centres, std::vector<int>*
   const int n = static_cast<int>(x.rows());
   const int k = static_cast<int>(centres->rows());
   assign->assign(n, 0);
+  // Both loops below walk the column-major matrices column by column, and give what walking them
+  // row by row gives (d.row(i).minCoeff's first smallest centre; each sum added in the order of i).
+  std::vector<float> nearest(n);
+  std::vector<int> which(n);
   for (int it = 0; it < std::max(1, iterations); ++it) {
     const Eigen::MatrixXf d = SquaredDistances(x, *centres);
+    const float* first = d.data();
+    for (int i = 0; i < n; ++i) {
+      nearest[i] = first[i];
+      which[i] = 0;
+    }
+    for (int j = 1; j < k; ++j) {
+      const float* col = d.data() + static_cast<Eigen::Index>(j) * n;
+      for (int i = 0; i < n; ++i) {
+        if (col[i] < nearest[i]) {
+          nearest[i] = col[i];
+          which[i] = j;
+        }
+      }
+    }
     bool changed = it == 0;
     for (int i = 0; i < n; ++i) {
-      Eigen::Index j;
-      d.row(i).minCoeff(&j);
-      if ((*assign)[i] != j) changed = true;
-      (*assign)[i] = static_cast<int>(j);
+      if ((*assign)[i] != which[i]) changed = true;
+      (*assign)[i] = which[i];
     }
     Eigen::MatrixXf sum = Eigen::MatrixXf::Zero(k, x.cols());
     std::vector<int> count(k, 0);
-    for (int i = 0; i < n; ++i) {
-      sum.row((*assign)[i]) += x.row(i);
-      ++count[(*assign)[i]];
+    for (int i = 0; i < n; ++i) ++count[(*assign)[i]];
+    for (Eigen::Index c = 0; c < x.cols(); ++c) {
+      const float* xc = x.data() + c * n;
+      float* sc = sum.data() + c * k;
+      for (int i = 0; i < n; ++i) sc[(*assign)[i]] += xc[i];
     }
     for (int j = 0; j < k; ++j) {
       if (count[j] > 0) centres->row(j) = sum.row(j) / static_cast<float>(count[j]);
