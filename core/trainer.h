@@ -61,9 +61,9 @@ struct TrainerOptions {
   // With the still scene, {0.88, 0.8} against {0.88}: the head scan 54.1 -> 64.1 % on average
   // (+1.4 to +19.5 points per seed), unseen 83.8 -> 84.4 %, seen 80.3 -> 79.7 % at IoU >= 0.7 but
   // 89.2 -> 90.3 % at 0.5; the median 3D error seen 23.9 -> 25.3 mm; 39 % more representatives
-  // and training 100k frames 41 -> 51 s (BENCHMARKS.md). {0.8} alone: unseen 81.9 %; {0.84}: 82.9 %, the scan
-  // 61.3 %; {0.88, 0.78}: 8.1 % of seed 1's no-head frames given a window; {0.9, 0.8}: 5.8 % on
-  // average; {0.85, 0.75}: seen 78.8 %.)
+  // and training 100k frames 41 -> 51 s (BENCHMARKS.md). {0.8} alone: unseen 81.9 %; {0.84}:
+  // 82.9 %, the scan 61.3 %; {0.88, 0.78}: 8.1 % of seed 1's no-head frames given a window;
+  // {0.9, 0.8}: 5.8 % on average; {0.85, 0.75}: seen 78.8 %.)
   std::vector<double> scale_augment = {0.88, 0.8};
   // The stored patch that candidates correlate over is the head window grown by this fraction of
   // its width on the left and right and of its height at the top; the bottom stays at the chin.
