@@ -18,11 +18,14 @@ constexpr uint8_t kMaxCount = 255;
 // The bits of the float 65.5f: a positive float is below it exactly when its bits are.
 constexpr int32_t kBitsOf65_5m = 0x42830000;
 
-// A positive depth in whole millimetres, at least 1 (0 marks "none") and at most 65,535.
-int ToMillimetres(float depth_m) {
-  const float mm = depth_m * 1000.f + 0.5f;
-  return mm >= 65535.f ? 65535 : std::max(1, static_cast<int>(mm));
+// A depth in (0, 65.5 m) in whole millimetres, at least 1; 0 for none (0, negative, NaN or
+// farther). The SSE lanes below compute the same.
+int Millimetres(float depth_m) {
+  if (!(depth_m > 0 && depth_m < 65.5f)) return 0;
+  return std::max(1, static_cast<int>(depth_m * 1000.f + 0.5f));
 }
+
+int MatchMillimetres(const StaticSceneOptions& o) { return static_cast<int>(std::lround(o.match_m * 1000)); }
 
 }  // namespace
 
@@ -65,9 +68,8 @@ void LearnStaticRow(const float* in, uint16_t* depth, uint8_t* count, uint16_t* 
   }
 #endif
   for (; c < c1; ++c) {
-    const float d = in[c];
-    const bool valid = d > 0 && d < 65.5f;
-    const int mm = valid ? std::max(1, static_cast<int>(d * 1000.f + 0.5f)) : 1;
+    const int mm = Millimetres(in[c]);
+    const bool valid = mm > 0;
     const int before = count[c];
     const int diff = mm - depth[c];
     const bool held = valid && before > 0 && diff <= match_mm && diff >= -match_mm;
@@ -109,11 +111,11 @@ void StaticScene::Update(const DepthImage& image, const Window& head) {
     count_.assign(static_cast<size_t>(cols) * rows, 0);
     static_in_column_.assign(cols, 0);
   }
-  // The band: every column that overlaps [x0 - margin, x1 + margin).
+  // The band: every column that overlaps [x0 - margin, x1 + margin); band0 <= band1.
   const double margin = options_.exclude_widths * head.width();
   const int band0 = static_cast<int>(std::clamp(std::floor(head.x0 - margin), 0.0, static_cast<double>(cols)));
   const int band1 = static_cast<int>(std::clamp(std::ceil(head.x1 + margin), 0.0, static_cast<double>(cols)));
-  const int match_mm = static_cast<int>(std::lround(options_.match_m * 1000));
+  const int match_mm = MatchMillimetres(options_);
   const int stable = options_.stable_frames;
   uint16_t* columns = static_in_column_.data();
   for (int r = 0; r < rows; ++r) {
@@ -121,7 +123,7 @@ void StaticScene::Update(const DepthImage& image, const Window& head) {
     uint16_t* depth = depth_mm_.data() + static_cast<size_t>(r) * cols;
     uint8_t* count = count_.data() + static_cast<size_t>(r) * cols;
     LearnStaticRow(in, depth, count, columns, 0, band0, match_mm, stable);
-    LearnStaticRow(in, depth, count, columns, std::max(band0, band1), cols, match_mm, stable);
+    LearnStaticRow(in, depth, count, columns, band1, cols, match_mm, stable);
   }
 }
 
@@ -134,7 +136,7 @@ double StaticScene::StaticFraction(const DepthImage& foreground, const Window& w
   bool any = false;
   for (int c = x0; c < x1 && !any; ++c) any = static_in_column_[c] > 0;
   if (!any) return 0.0;
-  const int match_mm = static_cast<int>(std::lround(options_.match_m * 1000));
+  const int match_mm = MatchMillimetres(options_);
   int total = 0, still = 0;
   for (int r = y0; r < y1; ++r) {
     const float* in = foreground.data() + static_cast<Eigen::Index>(r) * cols;
@@ -142,8 +144,9 @@ double StaticScene::StaticFraction(const DepthImage& foreground, const Window& w
     for (int c = x0; c < x1; ++c) {
       if (!(in[c] > 0)) continue;
       ++total;
-      const int diff = ToMillimetres(in[c]) - depth_mm_[row + c];
-      still += count_[row + c] >= options_.stable_frames && diff <= match_mm && diff >= -match_mm;
+      const int mm = Millimetres(in[c]);
+      const int diff = mm - depth_mm_[row + c];
+      still += mm > 0 && count_[row + c] >= options_.stable_frames && diff <= match_mm && diff >= -match_mm;
     }
   }
   return total > 0 ? static_cast<double>(still) / total : 0.0;
