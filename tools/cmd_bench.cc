@@ -45,7 +45,11 @@ flags:
                        streams' first frames evenly over one frame period, as independent cameras
                        would; "aligned" sends every stream's i-th frame at the same instant, a burst
                        of N frames per period (the worst case for latency)
-  --seconds S          duration of each phase (default 5)
+  --seconds S          length of each phase's measured window (default 5)
+  --warmup S           seconds each phase sends before its window opens (default 1). Every stream
+                       opens first; then all of them send. Frames sent during the warm-up (new
+                       streams' first frames, which start tracks) are reported on a line of their
+                       own, not in the window's figures
   --size WxH           frame size (default 64x64; frames are simulated at this size)
   --in-flight N        frames a stream may have unanswered (default 16)
   --server-pid PID     read the server's CPU time and RSS from /proc (same machine only)
@@ -82,14 +86,20 @@ ProcStats ReadProc(int pid) {
 }
 
 struct PhaseResult {
-  int64_t frames = 0, errors = 0;
-  double seconds = 0;
-  std::vector<double> latency_us;
-  ProcStats before, during, after;
+  int64_t frames = 0, errors = 0;  // frames: answers to frames sent in the measured window
+  double seconds = 0;              // the measured window's length
+  double open_ms = 0;              // from the first stream's opening to the last one's
+  std::vector<double> latency_us;  // frames sent in the measured window
+  std::vector<double> warmup_us;   // frames sent during the warm-up
+  // The server before the streams open (for RSS), then at the measured window's start (CPU),
+  // middle (RSS) and end (CPU).
+  ProcStats unopened, before, during, after;
   double Fps() const { return seconds > 0 ? frames / seconds : 0; }
-  double Quantile(double q) const {
-    if (latency_us.empty()) return 0;
-    std::vector<double> v = latency_us;
+  double Quantile(double q) const { return QuantileOf(latency_us, q); }
+  double WarmupQuantile(double q) const { return QuantileOf(warmup_us, q); }
+  static double QuantileOf(const std::vector<double>& samples, double q) {
+    if (samples.empty()) return 0;
+    std::vector<double> v = samples;
     const size_t k = std::min(v.size() - 1, static_cast<size_t>(q * (v.size() - 1) + 0.5));
     std::nth_element(v.begin(), v.begin() + k, v.end());
     return v[k];
@@ -113,17 +123,95 @@ void WaitUntilDue(Clock::time_point start, int s, int64_t i, const Pacing& pacin
   std::this_thread::sleep_until(due);
 }
 
+Clock::duration Seconds(double s) { return std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(s)); }
+
+// One phase's timeline. Every stream opens first; once the last one has (or has failed to), all
+// of them start sending at `start`. Frames sent before `measure_from` warm the server up (new
+// streams' first frames, caches, gRPC's flow-control windows) and are reported apart; frames sent
+// in [measure_from, stop) make the phase's figures. Streams stop sending at `stop`.
+class PhaseClock {
+ public:
+  PhaseClock(int streams, double warmup_s, double seconds)
+      : streams_(streams), warmup_s_(warmup_s), seconds_(seconds), first_open_(Clock::now()) {}
+
+  // Called by each stream once it is open or has failed to open; blocks until every stream has,
+  // then returns with start(), measure_from() and stop() set.
+  void ArriveAndWait() {
+    absl::MutexLock lock(&mu_);
+    if (++arrived_ == streams_) {
+      start_ = Clock::now();
+      measure_from_ = start_ + Seconds(warmup_s_);
+      stop_ = measure_from_ + Seconds(seconds_);
+    }
+    auto all = [this]() ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_) { return arrived_ == streams_; };
+    mu_.Await(absl::Condition(&all));
+  }
+  // Blocks until every stream has arrived.
+  void WaitForStart() {
+    absl::MutexLock lock(&mu_);
+    auto all = [this]() ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_) { return arrived_ == streams_; };
+    mu_.Await(absl::Condition(&all));
+  }
+  // Valid once ArriveAndWait() or WaitForStart() has returned.
+  Clock::time_point start() const { return start_; }
+  Clock::time_point measure_from() const { return measure_from_; }
+  Clock::time_point stop() const { return stop_; }
+  double open_ms() const { return std::chrono::duration<double, std::milli>(start_ - first_open_).count(); }
+  bool Measured(Clock::time_point sent) const { return sent >= measure_from_ && sent < stop_; }
+
+  // Samples the server's /proc at the window's start, middle and end (the calling thread sleeps
+  // until each).
+  void SampleServer(int pid, PhaseResult* out) const {
+    std::this_thread::sleep_until(measure_from_);
+    out->before = ReadProc(pid);
+    std::this_thread::sleep_until(measure_from_ + (stop_ - measure_from_) / 2);
+    out->during = ReadProc(pid);
+    std::this_thread::sleep_until(stop_);
+    out->after = ReadProc(pid);
+  }
+
+ private:
+  const int streams_;
+  const double warmup_s_, seconds_;
+  const Clock::time_point first_open_;
+  absl::Mutex mu_;
+  int arrived_ ABSL_GUARDED_BY(mu_) = 0;
+  Clock::time_point start_, measure_from_, stop_;
+};
+
+// Adds one answer's latency to the measured or the warm-up samples of its stream.
+struct StreamSamples {
+  std::vector<double> measured, warmup;
+  void Add(const PhaseClock& clock, Clock::time_point sent, Clock::time_point received, std::atomic<int64_t>* frames) {
+    const double us = std::chrono::duration<double, std::micro>(received - sent).count();
+    if (clock.Measured(sent)) {
+      measured.push_back(us);
+      ++*frames;
+    } else if (sent < clock.measure_from()) {
+      warmup.push_back(us);
+    }
+  }
+};
+
+void Collect(const PhaseClock& clock, std::vector<StreamSamples>& samples, int64_t frames, int64_t errors,
+             PhaseResult* out) {
+  out->seconds = std::chrono::duration<double>(clock.stop() - clock.measure_from()).count();
+  out->open_ms = clock.open_ms();
+  out->frames = frames;
+  out->errors = errors;
+  for (StreamSamples& s : samples) {
+    out->latency_us.insert(out->latency_us.end(), s.measured.begin(), s.measured.end());
+    out->warmup_us.insert(out->warmup_us.end(), s.warmup.begin(), s.warmup.end());
+  }
+}
+
 PhaseResult RunTrack(client::Client& c, const v1::StreamConfig& config, const std::vector<std::string>& payloads,
-                     int streams, const Pacing& pacing, double seconds, int pid) {
+                     int streams, const Pacing& pacing, double warmup_s, double seconds, int pid) {
   PhaseResult out;
-  absl::Mutex mu;
   std::atomic<int64_t> frames{0}, errors{0};
-  std::vector<std::vector<double>> lat(streams);
-  std::atomic<int> opened{0};
-  out.before = ReadProc(pid);
-  const Clock::time_point start = Clock::now();
-  const Clock::time_point stop = start + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(seconds));
-  std::atomic<bool> sampled{false};
+  std::vector<StreamSamples> samples(streams);
+  out.unopened = ReadProc(pid);
+  PhaseClock clock(streams, warmup_s, seconds);
   std::vector<std::thread> threads;
   for (int s = 0; s < streams; ++s) {
     threads.emplace_back([&, s]() {
@@ -133,59 +221,52 @@ PhaseResult RunTrack(client::Client& c, const v1::StreamConfig& config, const st
         const auto now = Clock::now();
         absl::MutexLock lock(&smu);
         const auto id = static_cast<size_t>(r.frame_id());
-        if (id < sent.size()) lat[s].push_back(std::chrono::duration<double, std::micro>(now - sent[id]).count());
+        if (id < sent.size()) samples[s].Add(clock, sent[id], now, &frames);
         if (r.has_error()) ++errors;
-        ++frames;
       });
+      clock.ArriveAndWait();
       if (!stream.ok()) {
         std::fprintf(stderr, "bench: stream %d: %s\n", s, std::string(stream.status().message()).c_str());
         ++errors;
         return;
       }
-      ++opened;
-      for (int64_t i = 0; Clock::now() < stop; ++i) {
-        WaitUntilDue(start, s, i, pacing);
+      for (int64_t i = 0; Clock::now() < clock.stop(); ++i) {
+        WaitUntilDue(clock.start(), s, i, pacing);
         v1::Frame f;
         f.set_frame_id(i);
-        f.set_capture_time_us(std::chrono::duration_cast<std::chrono::microseconds>(Clock::now() - start).count());
+        f.set_capture_time_us(
+            std::chrono::duration_cast<std::chrono::microseconds>(Clock::now() - clock.start()).count());
         f.set_depth(payloads[i % payloads.size()]);
         {
           absl::MutexLock lock(&smu);
           sent.push_back(Clock::now());
         }
         if (!(*stream)->Send(std::move(f)).ok()) break;
-        if (s == 0 && !sampled && Clock::now() > start + (stop - start) / 2) {
-          out.during = ReadProc(pid);
-          sampled = true;
-        }
       }
       (void)(*stream)->Close();
     });
   }
+  clock.WaitForStart();
+  clock.SampleServer(pid, &out);
   for (auto& t : threads) t.join();
-  out.seconds = std::chrono::duration<double>(Clock::now() - start).count();
-  out.after = ReadProc(pid);
-  out.frames = frames;
-  out.errors = errors;
-  for (auto& v : lat) out.latency_us.insert(out.latency_us.end(), v.begin(), v.end());
+  Collect(clock, samples, frames, errors, &out);
   return out;
 }
 
 PhaseResult RunEcho(client::Client& c, const std::vector<std::string>& payloads, int streams, int in_flight,
-                    const Pacing& pacing, double seconds, int pid) {
+                    const Pacing& pacing, double warmup_s, double seconds, int pid) {
   PhaseResult out;
   std::atomic<int64_t> frames{0}, errors{0};
-  std::vector<std::vector<double>> lat(streams);
-  out.before = ReadProc(pid);
-  const Clock::time_point start = Clock::now();
-  const Clock::time_point stop = start + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(seconds));
-  std::atomic<bool> sampled{false};
+  std::vector<StreamSamples> samples(streams);
+  out.unopened = ReadProc(pid);
+  PhaseClock clock(streams, warmup_s, seconds);
   std::vector<std::thread> threads;
   for (int s = 0; s < streams; ++s) {
     threads.emplace_back([&, s]() {
       auto stub = v1::Bench::NewStub(c.NextChannel());
       grpc::ClientContext ctx;
       auto rw = stub->Echo(&ctx);
+      clock.ArriveAndWait();
       absl::Mutex mu;
       std::deque<Clock::time_point> sent;
       int64_t outstanding = 0;
@@ -195,16 +276,15 @@ PhaseResult RunEcho(client::Client& c, const std::vector<std::string>& payloads,
         while (rw->Read(&m)) {
           const auto now = Clock::now();
           absl::MutexLock lock(&mu);
-          lat[s].push_back(std::chrono::duration<double, std::micro>(now - sent.front()).count());
+          samples[s].Add(clock, sent.front(), now, &frames);
           sent.pop_front();
           --outstanding;
-          ++frames;
         }
         absl::MutexLock lock(&mu);
         writes_done = true;
       });
-      for (int64_t i = 0; Clock::now() < stop; ++i) {
-        WaitUntilDue(start, s, i, pacing);
+      for (int64_t i = 0; Clock::now() < clock.stop(); ++i) {
+        WaitUntilDue(clock.start(), s, i, pacing);
         {
           // The same window as the track stream: at most `in_flight` unanswered.
           absl::MutexLock lock(&mu);
@@ -217,34 +297,39 @@ PhaseResult RunEcho(client::Client& c, const std::vector<std::string>& payloads,
         v1::EchoMessage m;
         m.set_payload(payloads[i % payloads.size()]);
         if (!rw->Write(m)) break;
-        if (s == 0 && !sampled && Clock::now() > start + (stop - start) / 2) {
-          out.during = ReadProc(pid);
-          sampled = true;
-        }
       }
       rw->WritesDone();
       reader.join();
       if (!rw->Finish().ok()) ++errors;
     });
   }
+  clock.WaitForStart();
+  clock.SampleServer(pid, &out);
   for (auto& t : threads) t.join();
-  out.seconds = std::chrono::duration<double>(Clock::now() - start).count();
-  out.after = ReadProc(pid);
-  out.frames = frames;
-  out.errors = errors;
-  for (auto& v : lat) out.latency_us.insert(out.latency_us.end(), v.begin(), v.end());
+  Collect(clock, samples, frames, errors, &out);
   return out;
 }
 
+// The server's RSS growth per stream, from before the streams opened to the window's middle.
+double RssKbPerStream(const PhaseResult& r, int streams) {
+  return (r.during.rss_kb - r.unopened.rss_kb) / std::max(1, streams);
+}
+
+double ServerCores(const PhaseResult& r) { return r.seconds > 0 ? (r.after.cpu_s - r.before.cpu_s) / r.seconds : 0; }
+
 std::string Describe(const char* name, const PhaseResult& r, int streams, int pid) {
-  std::string s = absl::StrFormat("%-6s %9.0f frames/s  latency p50 %7.0f us  p99 %7.0f us  p99.9 %7.0f us  (%lld frames, %lld errors, %.1f s)",
-                                  name, r.Fps(), r.Quantile(0.5), r.Quantile(0.99), r.Quantile(0.999),
-                                  static_cast<long long>(r.frames), static_cast<long long>(r.errors), r.seconds);
+  std::string s = absl::StrFormat(
+      "%-6s %9.0f frames/s  latency p50 %7.0f us  p99 %7.0f us  p99.9 %7.0f us  (%lld frames in %.1f s, %lld errors)",
+      name, r.Fps(), r.Quantile(0.5), r.Quantile(0.99), r.Quantile(0.999), static_cast<long long>(r.frames),
+      r.seconds, static_cast<long long>(r.errors));
+  absl::StrAppendFormat(&s, "\n       %d stream(s) opened in %.0f ms", streams, r.open_ms);
+  if (!r.warmup_us.empty()) {
+    absl::StrAppendFormat(&s, "; warm-up before the window: %zu frames, p50 %.0f us, p99 %.0f us, max %.0f us",
+                          r.warmup_us.size(), r.WarmupQuantile(0.5), r.WarmupQuantile(0.99), r.WarmupQuantile(1.0));
+  }
   if (pid > 0) {
-    const double cpu = r.after.cpu_s - r.before.cpu_s;
-    absl::StrAppendFormat(&s, "\n       server CPU %.2f cores; RSS %.0f KB before, %.0f KB mid-run: %.1f KB per stream",
-                          cpu / r.seconds, r.before.rss_kb, r.during.rss_kb,
-                          (r.during.rss_kb - r.before.rss_kb) / std::max(1, streams));
+    absl::StrAppendFormat(&s, "\n       server CPU %.2f cores; RSS %.0f KB before the streams opened, %.0f KB mid-run: %.1f KB per stream",
+                          ServerCores(r), r.unopened.rss_kb, r.during.rss_kb, RssKbPerStream(r, streams));
   }
   return s;
 }
@@ -252,21 +337,25 @@ std::string Describe(const char* name, const PhaseResult& r, int streams, int pi
 int RunBench(const std::vector<std::string>& args) {
   FlagParser flags;
   flags.Value("server").Value("streams").Value("fps").Value("seconds").Value("size").Value("in-flight");
-  flags.Value("server-pid").Value("model-name").Value("json").Value("phase").Bool("no-echo");
+  flags.Value("server-pid").Value("model-name").Value("json").Value("phase").Value("warmup").Bool("no-echo");
   DeclareRemoteSecurityFlags(flags);
   if (auto s = flags.Parse(args); !s.ok()) return Usage("bench", std::string(s.message()), kUsage);
   if (!flags.Has("server")) return Usage("bench", "--server HOST:PORT is required", kUsage);
   auto streams = flags.GetInt("streams", 1);
   auto fps = flags.GetDouble("fps", 0);
   auto seconds = flags.GetDouble("seconds", 5);
+  auto warmup = flags.GetDouble("warmup", 1);
   auto size = flags.GetSize("size", {64, 64});
   auto in_flight = flags.GetInt("in-flight", 16);
   auto pid = flags.GetInt("server-pid", 0);
-  for (const absl::Status& s : {streams.status(), fps.status(), seconds.status(), size.status(), in_flight.status(), pid.status()}) {
+  for (const absl::Status& s : {streams.status(), fps.status(), seconds.status(), warmup.status(), size.status(), in_flight.status(), pid.status()}) {
     if (!s.ok()) return Usage("bench", std::string(s.message()), kUsage);
   }
-  if (*streams < 1 || *streams > 10000 || *fps < 0 || !(*seconds > 0) || *seconds > 3600 || *in_flight < 1) {
-    return Usage("bench", "need 1 <= --streams <= 10000, --fps >= 0, 0 < --seconds <= 3600, --in-flight >= 1", kUsage);
+  if (*streams < 1 || *streams > 10000 || *fps < 0 || !(*seconds > 0) || *seconds > 3600 || *in_flight < 1 ||
+      !(*warmup >= 0 && *warmup <= 600)) {
+    return Usage("bench",
+                 "need 1 <= --streams <= 10000, --fps >= 0, 0 < --seconds <= 3600, 0 <= --warmup <= 600, --in-flight >= 1",
+                 kUsage);
   }
   const std::string phase = flags.Get("phase", "staggered");
   if (phase != "staggered" && phase != "aligned") {
@@ -312,36 +401,37 @@ int RunBench(const std::vector<std::string>& args) {
   config.mutable_intrinsics()->set_cx_px(k.cx_px);
   config.mutable_intrinsics()->set_cy_px(k.cy_px);
 
-  std::printf("bench: %d stream(s), %s, %dx%d frames (%zu bytes), %d in flight, %.1f s per phase\n", *streams,
-              *fps > 0 ? absl::StrFormat("%.0f fps each, %s", *fps, phase).c_str() : "unpaced", spec.width, spec.height,
-              payloads[0].size(), *in_flight, *seconds);
-  const PhaseResult track = RunTrack(**client, config, payloads, *streams, pacing, *seconds, *pid);
+  std::printf("bench: %d stream(s), %s, %dx%d frames (%zu bytes), %d in flight, %.1f s per phase after %.1f s of warm-up\n",
+              *streams, *fps > 0 ? absl::StrFormat("%.0f fps each, %s", *fps, phase).c_str() : "unpaced", spec.width,
+              spec.height, payloads[0].size(), *in_flight, *seconds, *warmup);
+  const PhaseResult track = RunTrack(**client, config, payloads, *streams, pacing, *warmup, *seconds, *pid);
   std::printf("%s\n", Describe("track", track, *streams, *pid).c_str());
   std::optional<PhaseResult> echo;
   if (!flags.GetBool("no-echo")) {
-    echo = RunEcho(**client, payloads, *streams, *in_flight, pacing, *seconds, *pid);
+    echo = RunEcho(**client, payloads, *streams, *in_flight, pacing, *warmup, *seconds, *pid);
     std::printf("%s\n", Describe("echo", *echo, *streams, *pid).c_str());
     std::printf("service/echo throughput ratio %.2f\n", echo->Fps() > 0 ? track.Fps() / echo->Fps() : 0.0);
   }
   if (flags.Has("json")) {
     std::string j = absl::StrFormat(
         "{\"streams\": %d, \"fps_per_stream\": %.1f, \"phase\": \"%s\", \"width\": %d, \"height\": %d, \"track_fps\": %.1f, "
-        "\"track_p50_us\": %.1f, \"track_p99_us\": %.1f, \"track_p999_us\": %.1f, \"track_errors\": %lld",
-        *streams, *fps, *fps > 0 ? phase : "unpaced", spec.width, spec.height, track.Fps(), track.Quantile(0.5), track.Quantile(0.99),
-        track.Quantile(0.999), static_cast<long long>(track.errors));
+        "\"track_p50_us\": %.1f, \"track_p99_us\": %.1f, \"track_p999_us\": %.1f, \"track_errors\": %lld, "
+        "\"seconds\": %.2f, \"warmup_s\": %.2f, \"open_ms\": %.1f, \"warmup_frames\": %zu, \"warmup_p99_us\": %.1f, "
+        "\"warmup_max_us\": %.1f",
+        *streams, *fps, *fps > 0 ? phase : "unpaced", spec.width, spec.height, track.Fps(), track.Quantile(0.5),
+        track.Quantile(0.99), track.Quantile(0.999), static_cast<long long>(track.errors), track.seconds, *warmup,
+        track.open_ms, track.warmup_us.size(), track.WarmupQuantile(0.99), track.WarmupQuantile(1.0));
     if (echo) {
       absl::StrAppendFormat(&j, ", \"echo_fps\": %.1f, \"echo_p50_us\": %.1f, \"echo_p99_us\": %.1f, \"ratio\": %.3f",
                             echo->Fps(), echo->Quantile(0.5), echo->Quantile(0.99),
                             echo->Fps() > 0 ? track.Fps() / echo->Fps() : 0.0);
       if (*pid > 0) {
-        absl::StrAppendFormat(&j, ", \"echo_server_cpu_cores\": %.2f",
-                              (echo->after.cpu_s - echo->before.cpu_s) / echo->seconds);
+        absl::StrAppendFormat(&j, ", \"echo_server_cpu_cores\": %.2f", ServerCores(*echo));
       }
     }
     if (*pid > 0) {
       absl::StrAppendFormat(&j, ", \"server_cpu_cores\": %.2f, \"server_rss_kb_per_stream\": %.1f",
-                            (track.after.cpu_s - track.before.cpu_s) / track.seconds,
-                            (track.during.rss_kb - track.before.rss_kb) / *streams);
+                            ServerCores(track), RssKbPerStream(track, *streams));
     }
     j += "}\n";
     std::ofstream(flags.Get("json")) << j;

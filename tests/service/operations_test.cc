@@ -323,6 +323,40 @@ TEST(OperationsTest, TheBenchCommandPacesStaggeredOrAlignedStreamsAndRefusesAnyO
       << bad->output;
 }
 
+TEST(OperationsTest, TheBenchCommandReportsFramesSentDuringTheWarmUpApartFromTheMeasuredWindow) {
+  auto d = StartHeadtrackd({});
+  ASSERT_TRUE(d.ok()) << d.status();
+  const std::string bin = HEADTRACK_BIN_DIR;
+  ScratchDir dir;
+  for (const std::string warmup : {"0", "0.5"}) {
+    const std::string json = dir.Sub("warmup" + warmup + ".json");
+    auto run = RunCommand({bin + "/headtrack", "bench", "--server", d->grpc_address, "--streams", "2", "--fps", "20",
+                           "--seconds", "0.3", "--warmup", warmup, "--no-echo", "--json", json},
+                          "");
+    ASSERT_TRUE(run.ok());
+    EXPECT_EQ(run->exit_code, 0) << run->output;
+    auto report = ReadFileToString(json);
+    ASSERT_TRUE(report.ok()) << report.status();
+    EXPECT_TRUE(absl::StrContains(*report, "\"seconds\": 0.30,")) << *report;
+    if (warmup == "0") {
+      EXPECT_TRUE(absl::StrContains(*report, "\"warmup_s\": 0.00,")) << *report;
+      EXPECT_TRUE(absl::StrContains(*report, "\"warmup_frames\": 0,")) << *report;
+      EXPECT_FALSE(absl::StrContains(run->output, "warm-up before the window")) << run->output;
+    } else {
+      // Each stream's first frame is due within a frame period (50 ms) of the start, well inside
+      // the half second of warm-up.
+      EXPECT_TRUE(absl::StrContains(*report, "\"warmup_s\": 0.50,")) << *report;
+      EXPECT_FALSE(absl::StrContains(*report, "\"warmup_frames\": 0,")) << *report;
+      EXPECT_TRUE(absl::StrContains(run->output, "warm-up before the window")) << run->output;
+    }
+    EXPECT_FALSE(absl::StrContains(*report, "\"track_fps\": 0.0,")) << *report;
+  }
+  auto bad = RunCommand({bin + "/headtrack", "bench", "--server", d->grpc_address, "--warmup", "-1"}, "");
+  ASSERT_TRUE(bad.ok());
+  EXPECT_EQ(bad->exit_code, 2) << bad->output;
+  EXPECT_TRUE(absl::StrContains(bad->output, "0 <= --warmup <= 600")) << bad->output;
+}
+
 TEST(OperationsTest, HeadtrackdAnswersReflectionOnItsMainPortButNotOnThePlaintextHealthPort) {
   auto d = StartHeadtrackd({"--embedded-preset", "quick", "--health-address", "127.0.0.1:0"});
   ASSERT_TRUE(d.ok()) << d.status();
