@@ -127,6 +127,12 @@ void StaticScene::Update(const DepthImage& image, const Window& head) {
   }
 }
 
+bool StaticScene::MatchesStatic(size_t i, float depth_m, int match_mm) const {
+  const int mm = Millimetres(depth_m);
+  const int diff = mm - depth_mm_[i];
+  return mm > 0 && count_[i] >= options_.stable_frames && diff <= match_mm && diff >= -match_mm;
+}
+
 double StaticScene::StaticFraction(const DepthImage& foreground, const Window& window) const {
   const int cols = static_cast<int>(foreground.cols()), rows = static_cast<int>(foreground.rows());
   if (cols != cols_ || rows != rows_ || cols == 0) return 0.0;
@@ -144,12 +150,29 @@ double StaticScene::StaticFraction(const DepthImage& foreground, const Window& w
     for (int c = x0; c < x1; ++c) {
       if (!(in[c] > 0)) continue;
       ++total;
-      const int mm = Millimetres(in[c]);
-      const int diff = mm - depth_mm_[row + c];
-      still += mm > 0 && count_[row + c] >= options_.stable_frames && diff <= match_mm && diff >= -match_mm;
+      still += MatchesStatic(row + c, in[c], match_mm);
     }
   }
   return total > 0 ? static_cast<double>(still) / total : 0.0;
+}
+
+int StaticScene::Subtract(DepthImage* image) const {
+  const int cols = static_cast<int>(image->cols()), rows = static_cast<int>(image->rows());
+  if (!options_.enabled || cols != cols_ || rows != rows_ || cols == 0) return 0;
+  const int match_mm = MatchMillimetres(options_);
+  int removed = 0;
+  for (int r = 0; r < rows; ++r) {
+    float* in = image->data() + static_cast<Eigen::Index>(r) * cols;
+    const size_t row = static_cast<size_t>(r) * cols;
+    for (int c = 0; c < cols; ++c) {
+      if (static_in_column_[c] == 0) continue;
+      if (MatchesStatic(row + c, in[c], match_mm)) {
+        in[c] = 0.f;
+        ++removed;
+      }
+    }
+  }
+  return removed;
 }
 
 bool StaticScene::IsStatic(const DepthImage& foreground, const Window& window) const {

@@ -7,6 +7,7 @@
 #ifndef HEADTRACK_CORE_STATIC_SCENE_H_
 #define HEADTRACK_CORE_STATIC_SCENE_H_
 
+#include <cstddef>
 #include <cstdint>
 #include <vector>
 
@@ -32,6 +33,19 @@ struct StaticSceneOptions {
   // A window is static when at least this fraction of its foreground pixels are static (and it
   // has any foreground at all). (0.5 and 0.85 moved no mean by more than 0.1 points.)
   double max_static_fraction = 0.7;
+  // While no track is running, the tracker subtracts the still clutter from the picture before
+  // segmentation (StaticScene::Subtract), so that a person who comes back in front of it, or
+  // whose depths run into it, is not one component with it. While a track runs the picture is
+  // left whole. (Choice: on the paper experiment, seeds 1 to 7, success at IoU >= 0.7 moved by
+  // 0.0 seen (79.7 %), +0.6 unseen (84.4 -> 85.0 %; seed 6 +2.4, seed 4 +1.7) and 0.0 on the
+  // head scan, and the unseen median recovery went from 0.9 to 0.7 frames; on seeds 8 to 12,
+  // never used to choose any default, +0.1 seen, +1.1 unseen, +1.4 on the scan and recovery 3.7 ->
+  // 1.5 frames (seed 12: 13.5 -> 0.5), with no-head windows 1.3 -> 1.6 % seen. Subtracting on every
+  // frame gained more on seeds 1 to 7 (+0.6 seen, +0.8 unseen, +1.5 scan) but cost seed 1's
+  // unseen subjects 3.3 points, and seeds 8 to 12 0.9 unseen: pieces of clutter that were not
+  // still enough were kept as person-like components. Subtracting after segmentation, from the
+  // kept components only, lost 0.4 seen.)
+  bool subtract_while_acquiring = true;
 
   absl::Status Validate() const;
 };
@@ -52,12 +66,21 @@ class StaticScene {
   // matches a static one; 0 when the window holds no foreground or nothing was learned yet.
   double StaticFraction(const DepthImage& foreground, const Window& window) const;
 
+  // Sets to 0 (no data) every pixel of `image` whose depth matches a static one, as
+  // StaticFraction counts them; returns how many. Nothing when disabled, when nothing was learned
+  // yet, or when `image` is not of the size learned.
+  int Subtract(DepthImage* image) const;
+
   // StaticFraction(foreground, window) >= max_static_fraction, when enabled.
   bool IsStatic(const DepthImage& foreground, const Window& window) const;
 
   const StaticSceneOptions& options() const { return options_; }
 
  private:
+  // Whether a depth (metres) at pixel i (row-major) matches its static memory: it has held for
+  // stable_frames, and the depth lies within match_mm of it.
+  bool MatchesStatic(size_t i, float depth_m, int match_mm) const;
+
   StaticSceneOptions options_;
   int cols_ = 0, rows_ = 0;
   std::vector<uint16_t> depth_mm_;  // remembered depth, millimetres

@@ -127,8 +127,10 @@ absl::StatusOr<TrackResult> Tracker::TrackFrame(const DepthImage& frame, const I
   mapping_->Reduce(frame, &work_);
   const Clock::time_point t1 = Clock::now();
   const bool guided = options_.guided_segmentation && has_previous_ && was_tracking_;
-  // The still scene learns from the whole picture, before segmentation drops the clutter.
+  // The still scene learns from the whole picture, before segmentation drops the clutter; with
+  // no track running, the clutter it knows is taken out of the picture first.
   if (has_previous_ && was_tracking_) static_scene_.Update(work_, previous_work_);
+  if (!was_tracking_ && options_.static_scene.subtract_while_acquiring) static_scene_.Subtract(&work_);
   const SegmentationResult seg = segmenter_.Segment(
       &work_, nullptr, cfg.person_classifier ? &*cfg.person_classifier : nullptr, guided ? &previous_work_ : nullptr);
   const Clock::time_point t2 = Clock::now();

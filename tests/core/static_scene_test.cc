@@ -107,6 +107,38 @@ TEST(StaticScene, DisabledLearnsNothingAndResetForgets) {
   EXPECT_EQ(scene.StaticFraction(DepthImage::Constant(16, 16, 2.0f), Window{0, 0, 16, 16}), 0.0);
 }
 
+TEST(StaticScene, SubtractsExactlyTheDepthsThatMatchTheStillOnes) {
+  StaticScene scene(Options());
+  DepthImage before = Scene(2.0f);
+  EXPECT_EQ(scene.Subtract(&before), 0);  // nothing learned yet
+  EXPECT_TRUE(before.isApprox(Scene(2.0f)));
+  for (int i = 0; i < 4; ++i) scene.Update(Scene(2.0f), kHead);
+  DepthImage early = Scene(2.0f);
+  EXPECT_EQ(scene.Subtract(&early), 0) << "held 4 of the 5 stable frames";
+  scene.Update(Scene(2.0f), kHead);
+
+  // The object's left half is still there; on its right half something stands 30 cm nearer.
+  DepthImage frame = Scene(2.0f);
+  frame.block(8, 27, 12, 3).setConstant(1.7f);
+  const DepthImage original = frame;
+  EXPECT_EQ(scene.Subtract(&frame), 12 * 3);
+  for (int r = 0; r < kSize; ++r) {
+    for (int c = 0; c < kSize; ++c) {
+      const bool still = r >= 8 && r < 20 && c >= 24 && c < 27;
+      EXPECT_EQ(frame(r, c), still ? 0.f : original(r, c)) << "row " << r << ", column " << c;
+    }
+  }
+  // A depth within the match counts as the still one; disabled, nothing is taken out.
+  DepthImage jitter = Scene(2.05f);
+  EXPECT_EQ(scene.Subtract(&jitter), 12 * 6);
+  StaticSceneOptions off = Options();
+  off.enabled = false;
+  StaticScene disabled(off);
+  for (int i = 0; i < 10; ++i) disabled.Update(Scene(2.0f), kHead);
+  DepthImage kept = Scene(2.0f);
+  EXPECT_EQ(disabled.Subtract(&kept), 0);
+}
+
 TEST(LearnStaticRow, GivesTheSameIntegersInLanesAsOneByOne) {
   // Depths near the match and around every edge case (none, negative, NaN, the 65.5 m limit),
   // memories and counts near their limits, and column ranges of every length and alignment.

@@ -731,6 +731,47 @@ TEST(Tracker, DropsCandidatesOnDepthsThatStoodStillWhileTheHeadWasTrackedElsewhe
   EXPECT_EQ(fresh->status, TrackStatus::kTracking);
 }
 
+TEST(Tracker, TakesTheStillSceneOutOfThePictureOnlyWhileNoTrackRuns) {
+  // As above, the block becomes still clutter while the head is said to be elsewhere, and the
+  // track is lost on it. The next frames start a track: the block is taken out before
+  // segmentation, so nothing is left, unless it moved.
+  TrackerOptions o = HandOptions(InterpolationMode::kFull);
+  o.static_scene.exclude_widths = 0;
+  o.static_scene.stable_frames = 5;
+  const Window elsewhere{13, 0, 16, 3};
+  auto learn = [&](Tracker& tracker) {
+    for (int i = 1; i <= 5; ++i) {
+      tracker.SetPreviousWindow(elsewhere, kK, kSize, kSize);
+      auto r = tracker.Track(BlockFrame(), kK);
+      ASSERT_TRUE(r.ok());
+      ASSERT_EQ(r->status, i < 5 ? TrackStatus::kTracking : TrackStatus::kLost) << "frame " << i;
+    }
+  };
+  Tracker tracker(ThreeCandidateModel(), o);
+  learn(tracker);
+  TrackDetail detail;
+  auto empty = tracker.Track(BlockFrame(), kK, 0, &detail);
+  ASSERT_TRUE(empty.ok());
+  EXPECT_EQ(empty->status, TrackStatus::kNoPerson);
+  EXPECT_EQ(detail.foreground_pixels, 0);
+  // The block 30 cm nearer is no longer the still one: it is segmented and tracked again.
+  DepthImage moved = BlockFrame();
+  moved.block(4, 4, 8, 8).setConstant(0.7f);
+  auto found = tracker.Track(moved, kK, 0, &detail);
+  ASSERT_TRUE(found.ok());
+  EXPECT_EQ(detail.foreground_pixels, 64);
+  EXPECT_EQ(found->status, TrackStatus::kTracking);
+
+  // Without the subtraction the still block stays in the picture, and its candidates are dropped.
+  o.static_scene.subtract_while_acquiring = false;
+  Tracker whole(ThreeCandidateModel(), o);
+  learn(whole);
+  auto kept = whole.Track(BlockFrame(), kK, 0, &detail);
+  ASSERT_TRUE(kept.ok());
+  EXPECT_EQ(kept->status, TrackStatus::kLost);
+  EXPECT_EQ(detail.foreground_pixels, 64);
+}
+
 TEST(Tracker, KeepsTheTrackOfAHeadThatSitsStill) {
   // The tracked head itself is never learned as still, however long it stays put.
   TrackerOptions o = HandOptions(InterpolationMode::kFull);
