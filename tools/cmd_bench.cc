@@ -152,21 +152,32 @@ class PhaseClock {
     auto all = [this]() ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_) { return arrived_ == streams_; };
     mu_.Await(absl::Condition(&all));
   }
-  // Valid once ArriveAndWait() or WaitForStart() has returned.
-  Clock::time_point start() const { return start_; }
-  Clock::time_point measure_from() const { return measure_from_; }
-  Clock::time_point stop() const { return stop_; }
-  double open_ms() const { return std::chrono::duration<double, std::milli>(start_ - first_open_).count(); }
-  bool Measured(Clock::time_point sent) const { return sent >= measure_from_ && sent < stop_; }
+  // Valid once ArriveAndWait() or WaitForStart() has returned. They lock, since response
+  // callbacks read them on gRPC's threads.
+  Clock::time_point start() const {
+    absl::ReaderMutexLock lock(&mu_);
+    return start_;
+  }
+  Clock::time_point measure_from() const {
+    absl::ReaderMutexLock lock(&mu_);
+    return measure_from_;
+  }
+  Clock::time_point stop() const {
+    absl::ReaderMutexLock lock(&mu_);
+    return stop_;
+  }
+  double open_ms() const { return std::chrono::duration<double, std::milli>(start() - first_open_).count(); }
+  bool Measured(Clock::time_point sent) const { return sent >= measure_from() && sent < stop(); }
 
   // Samples the server's /proc at the window's start, middle and end (the calling thread sleeps
   // until each).
   void SampleServer(int pid, PhaseResult* out) const {
-    std::this_thread::sleep_until(measure_from_);
+    const Clock::time_point from = measure_from(), to = stop();
+    std::this_thread::sleep_until(from);
     out->before = ReadProc(pid);
-    std::this_thread::sleep_until(measure_from_ + (stop_ - measure_from_) / 2);
+    std::this_thread::sleep_until(from + (to - from) / 2);
     out->during = ReadProc(pid);
-    std::this_thread::sleep_until(stop_);
+    std::this_thread::sleep_until(to);
     out->after = ReadProc(pid);
   }
 
@@ -174,9 +185,9 @@ class PhaseClock {
   const int streams_;
   const double warmup_s_, seconds_;
   const Clock::time_point first_open_;
-  absl::Mutex mu_;
+  mutable absl::Mutex mu_;
   int arrived_ ABSL_GUARDED_BY(mu_) = 0;
-  Clock::time_point start_, measure_from_, stop_;
+  Clock::time_point start_ ABSL_GUARDED_BY(mu_), measure_from_ ABSL_GUARDED_BY(mu_), stop_ ABSL_GUARDED_BY(mu_);
 };
 
 // Adds one answer's latency to the measured or the warm-up samples of its stream.
@@ -230,12 +241,12 @@ PhaseResult RunTrack(client::Client& c, const v1::StreamConfig& config, const st
         ++errors;
         return;
       }
-      for (int64_t i = 0; Clock::now() < clock.stop(); ++i) {
-        WaitUntilDue(clock.start(), s, i, pacing);
+      const Clock::time_point start = clock.start(), stop = clock.stop();
+      for (int64_t i = 0; Clock::now() < stop; ++i) {
+        WaitUntilDue(start, s, i, pacing);
         v1::Frame f;
         f.set_frame_id(i);
-        f.set_capture_time_us(
-            std::chrono::duration_cast<std::chrono::microseconds>(Clock::now() - clock.start()).count());
+        f.set_capture_time_us(std::chrono::duration_cast<std::chrono::microseconds>(Clock::now() - start).count());
         f.set_depth(payloads[i % payloads.size()]);
         {
           absl::MutexLock lock(&smu);
@@ -283,8 +294,9 @@ PhaseResult RunEcho(client::Client& c, const std::vector<std::string>& payloads,
         absl::MutexLock lock(&mu);
         writes_done = true;
       });
-      for (int64_t i = 0; Clock::now() < clock.stop(); ++i) {
-        WaitUntilDue(clock.start(), s, i, pacing);
+      const Clock::time_point start = clock.start(), stop = clock.stop();
+      for (int64_t i = 0; Clock::now() < stop; ++i) {
+        WaitUntilDue(start, s, i, pacing);
         {
           // The same window as the track stream: at most `in_flight` unanswered.
           absl::MutexLock lock(&mu);
