@@ -31,8 +31,9 @@ flags:
   --mode M              full (default), nearest or no-correlation (ablations)
   --drop-ratio R        drop candidates that cannot correlate within R times the best C before
                         them (default 2.5; 0 aligns every candidate to the end)
-  --no-static-scene     do not drop candidates on still clutter (depths that held for 15 frames
-                        away from the tracked head))" HT_REMOTE_SECURITY_USAGE;
+  --no-static-scene     forget still clutter (depths that held for 15 frames away from the
+                        tracked head): keep candidates on it, and leave it in the picture when
+                        starting a track)" HT_REMOTE_SECURITY_USAGE;
 
 int RunTrack(const std::vector<std::string>& args) {
   FlagParser flags;
