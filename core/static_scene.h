@@ -1,7 +1,8 @@
 // What stays put in a stream's picture: a per-pixel memory, at the working resolution, of depths
 // that have not changed for many frames away from the tracked head. A tracker uses it to tell a
 // head from the still clutter beside it: a window whose foreground is mostly depths that stood
-// there unchanged while the head was tracked elsewhere is on furniture, not on a head.
+// there unchanged while the head was tracked elsewhere is on furniture, not on a head. And with
+// no track running, it takes that clutter out of the picture before segmenting (Subtract).
 // Thread safety: a StaticScene is one stream's state; use one per Tracker, one thread at a time.
 // Units: depths in metres (0 is no data); windows in working pixels.
 #ifndef HEADTRACK_CORE_STATIC_SCENE_H_

@@ -162,7 +162,9 @@ struct TrackerOptions {
   // beside the person looks like a head once the person has gone, and a track used to stay on it.
   // The memory learns from the whole working picture, before segmentation, only while a head is
   // tracked, and never in the columns around it; it holds 3 bytes per working pixel (12 KB at
-  // 64x64) for as long as the tracker lives. static_scene.enabled = false turns it off.
+  // 64x64) for as long as the tracker lives. While no track runs, the clutter it knows is also
+  // taken out of the picture before segmentation (static_scene.subtract_while_acquiring).
+  // static_scene.enabled = false turns both off.
   // (Choice: on the paper experiment, seeds 1 to 7, against none: no-head frames given a window
   // 2.9 -> 1.4 % seen (seed 5: 10.2 -> 0.0 %) and 7.6 -> 0.5 % unseen (seed 6: 50 -> 0 %);
   // success at IoU >= 0.7 seen 80.1 -> 80.3 %, unseen 83.7 -> 83.8 %, head scan 53.9 -> 54.1 %,
