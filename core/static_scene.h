@@ -35,9 +35,9 @@ struct StaticSceneOptions {
   // has any foreground at all). (0.5 and 0.85 moved no mean by more than 0.1 points.)
   double max_static_fraction = 0.7;
   // While no track is running, the tracker subtracts the still clutter from the picture before
-  // segmentation (StaticScene::Subtract), so that a person who comes back in front of it, or
-  // whose depths run into it, is not one component with it. While a track runs the picture is
-  // left whole. (Choice: on the paper experiment, seeds 1 to 7, success at IoU >= 0.7 moved by
+  // segmentation (StaticScene::Subtract), so that the segmentation cannot keep a large still
+  // object beside the person and drop the person, as it did after a loss on seed 6's unseen
+  // movie. While a track runs the picture is left whole. (Choice: on the paper experiment, seeds 1 to 7, success at IoU >= 0.7 moved by
   // 0.0 seen (79.7 %), +0.6 unseen (84.4 -> 85.0 %; seed 6 +2.4, seed 4 +1.7) and 0.0 on the
   // head scan, and the unseen median recovery went from 0.9 to 0.7 frames; on seeds 8 to 12,
   // never used to choose any default, +0.1 seen, +1.1 unseen, +1.4 on the scan and recovery 3.7 ->
