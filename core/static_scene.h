@@ -37,15 +37,17 @@ struct StaticSceneOptions {
   // While no track is running, the tracker subtracts the still clutter from the picture before
   // segmentation (StaticScene::Subtract), so that the segmentation cannot keep a large still
   // object beside the person and drop the person, as it did after a loss on seed 6's unseen
-  // movie. While a track runs the picture is left whole. (Choice: on the paper experiment, seeds 1 to 7, success at IoU >= 0.7 moved by
-  // 0.0 seen (79.7 %), +0.6 unseen (84.4 -> 85.0 %; seed 6 +2.4, seed 4 +1.7) and 0.0 on the
-  // head scan, and the unseen median recovery went from 0.9 to 0.7 frames; on seeds 8 to 12,
-  // never used to choose any default, +0.1 seen, +1.1 unseen, +1.4 on the scan and recovery 3.7 ->
-  // 1.5 frames (seed 12: 13.5 -> 0.5), with no-head windows 1.3 -> 1.6 % seen. Subtracting on every
-  // frame gained more on seeds 1 to 7 (+0.6 seen, +0.8 unseen, +1.5 scan) but cost seed 1's
-  // unseen subjects 3.3 points, and seeds 8 to 12 0.9 unseen: pieces of clutter that were not
-  // still enough were kept as person-like components. Subtracting after segmentation, from the
-  // kept components only, lost 0.4 seen.)
+  // movie. While a track runs the picture is left whole. (Choice: on the paper experiment, seeds
+  // 1 to 7, success at IoU >= 0.7 moved by 0.0 seen (79.7 %), +0.6 unseen (84.4 -> 85.0 %; seed 6
+  // +2.4, seed 4 +1.7) and 0.0 on the head scan, and the unseen median recovery went from 0.9 to
+  // 0.7 frames; on seeds 8 to 12, never used to choose any default, +0.1 seen, +1.1 unseen, +1.4
+  // on the scan and recovery 3.7 -> 1.5 frames (seed 12: 13.5 -> 0.5), with no-head windows
+  // 1.3 -> 1.6 % seen. Subtracting on every frame gained more on seeds 1 to 7 (+0.6 seen, +0.8
+  // unseen, +1.5 scan) but cost seed 1's unseen subjects 3.3 points, and seeds 8 to 12 0.9
+  // unseen: pieces of clutter that were not still enough were kept as person-like components.
+  // Subtracting after segmentation, from the kept components only, lost 0.4 seen. Going on
+  // subtracting for the first 10 frames of each track gained 0.2 to 0.5 points but gave seed 1's
+  // seen movies 3.0 % no-head windows instead of 1.0 %.)
   bool subtract_while_acquiring = true;
 
   absl::Status Validate() const;
