@@ -23,10 +23,34 @@ double Mean(const std::vector<double>& v) {
   return s / v.size();
 }
 
+// The keys and the line of the edge split, empty without one.
+std::string EdgeSplitJson(const EvalSummary& s) {
+  if (!s.has_edge_split) return "";
+  return absl::StrFormat(
+      ", \"inside_frames\": %d, \"success_50_inside\": %.4f, \"success_70_inside\": %.4f, "
+      "\"lost_rate_inside\": %.4f, \"edge_frames\": %d, \"success_50_edge\": %.4f, \"success_70_edge\": %.4f, "
+      "\"lost_rate_edge\": %.4f",
+      s.inside_frames, s.success_50_inside, s.success_70_inside, s.lost_rate_inside, s.edge_frames,
+      s.success_50_edge, s.success_70_edge, s.lost_rate_edge);
+}
+
+std::string EdgeSplitText(const EvalSummary& s) {
+  if (!s.has_edge_split) return "";
+  return absl::StrFormat(
+      "head inside the picture %d frames: IoU>=0.5 %.1f %%   IoU>=0.7 %.1f %%   lost %.1f %%\n"
+      "head at its edge        %d frames: IoU>=0.5 %.1f %%   IoU>=0.7 %.1f %%   lost %.1f %%\n",
+      s.inside_frames, 100 * s.success_50_inside, 100 * s.success_70_inside, 100 * s.lost_rate_inside,
+      s.edge_frames, 100 * s.success_50_edge, 100 * s.success_70_edge, 100 * s.lost_rate_edge);
+}
+
 }  // namespace
 
 absl::StatusOr<SequenceScores> ScoreSequence(const std::string& name, const std::vector<TrackResult>& results,
-                                             const std::vector<FrameLabel>& labels) {
+                                             const std::vector<FrameLabel>& labels, int width, int height) {
+  if ((width > 0) != (height > 0) || width < 0 || height < 0) {
+    return absl::InvalidArgumentError(absl::StrCat(name, ": picture size ", width, "x", height,
+                                                   " needs both sides positive, or both 0"));
+  }
   if (results.size() != labels.size()) {
     return absl::InvalidArgumentError(absl::StrCat(name, ": ", results.size(), " results for ", labels.size(),
                                                    " labelled frames"));
@@ -55,6 +79,13 @@ absl::StatusOr<SequenceScores> ScoreSequence(const std::string& name, const std:
     ++s.visible_frames;
     const double iou = tracking ? IoU(r.window, l.window) : 0.0;
     s.iou.push_back(iou);
+    if (width > 0) {
+      constexpr double kEdgePx = 0.5;
+      const Window& w = l.window;
+      const bool at_edge = w.x0 <= kEdgePx || w.y0 <= kEdgePx || w.x1 >= width - kEdgePx || w.y1 >= height - kEdgePx;
+      s.at_edge.push_back(at_edge);
+      s.lost_at_edge += at_edge && !tracking;
+    }
     if (!tracking) ++s.lost_visible;
     if (tracking) {
       s.center_error_px.push_back(std::hypot(r.window.center_x() - l.window.center_x(),
@@ -94,8 +125,18 @@ std::vector<double> SuccessCurve(const std::vector<double>& iou, int points) {
 EvalSummary Summarize(const std::vector<SequenceScores>& scores) {
   EvalSummary out;
   std::vector<double> iou, center, e3d, recovery;
-  int false_windows = 0, lost = 0;
+  int false_windows = 0, lost = 0, lost_at_edge = 0;
+  // The edge split: IoU of the visible frames inside the picture and at its edge.
+  std::vector<double> inside, edge;
+  out.has_edge_split = !scores.empty();
   for (const SequenceScores& s : scores) {
+    if (s.at_edge.size() != s.iou.size()) out.has_edge_split = false;
+  }
+  for (const SequenceScores& s : scores) {
+    if (out.has_edge_split) {
+      for (size_t i = 0; i < s.iou.size(); ++i) (s.at_edge[i] ? edge : inside).push_back(s.iou[i]);
+      lost_at_edge += s.lost_at_edge;
+    }
     ++out.sequences;
     out.frames += s.frames;
     out.visible_frames += s.visible_frames;
@@ -108,15 +149,25 @@ EvalSummary Summarize(const std::vector<SequenceScores>& scores) {
     lost += s.lost_visible;
     out.unrecovered += s.unrecovered;
   }
-  auto frac = [&](double t) {
-    if (iou.empty()) return 0.0;
+  auto frac = [](const std::vector<double>& v, double t) {
+    if (v.empty()) return 0.0;
     int n = 0;
-    for (double x : iou) n += x >= t;
-    return static_cast<double>(n) / iou.size();
+    for (double x : v) n += x >= t;
+    return static_cast<double>(n) / v.size();
   };
-  out.success_50 = frac(0.5);
-  out.success_60 = frac(0.6);
-  out.success_70 = frac(0.7);
+  out.success_50 = frac(iou, 0.5);
+  out.success_60 = frac(iou, 0.6);
+  out.success_70 = frac(iou, 0.7);
+  if (out.has_edge_split) {
+    out.inside_frames = static_cast<int>(inside.size());
+    out.edge_frames = static_cast<int>(edge.size());
+    out.success_50_inside = frac(inside, 0.5);
+    out.success_70_inside = frac(inside, 0.7);
+    out.success_50_edge = frac(edge, 0.5);
+    out.success_70_edge = frac(edge, 0.7);
+    out.lost_rate_inside = inside.empty() ? 0.0 : static_cast<double>(lost - lost_at_edge) / inside.size();
+    out.lost_rate_edge = edge.empty() ? 0.0 : static_cast<double>(lost_at_edge) / edge.size();
+  }
   const std::vector<double> curve = SuccessCurve(iou);
   out.auc = Mean(curve);
   out.center_error_px_median = Median(center);
@@ -137,11 +188,11 @@ std::string SummaryToJson(const EvalSummary& s) {
       "\"success_50\": %.4f, \"success_60\": %.4f, \"success_70\": %.4f, \"auc\": %.4f, "
       "\"center_error_px_median\": %.3f, \"center_error_px_mean\": %.3f, \"error_3d_mm_median\": %.2f, "
       "\"error_3d_mm_mean\": %.2f, \"error_3d_frames\": %d, \"false_window_rate\": %.4f, \"lost_rate\": %.4f, "
-      "\"recovery_frames_median\": %.1f, \"recovery_events\": %d, \"unrecovered\": %d}",
+      "\"recovery_frames_median\": %.1f, \"recovery_events\": %d, \"unrecovered\": %d%s}",
       s.sequences, s.frames, s.visible_frames, s.no_head_frames, s.success_50, s.success_60, s.success_70, s.auc,
       s.center_error_px_median, s.center_error_px_mean, s.error_3d_mm_median, s.error_3d_mm_mean,
       s.error_3d_frames, s.false_window_rate, s.lost_rate, s.recovery_frames_median, s.recovery_events,
-      s.unrecovered);
+      s.unrecovered, EdgeSplitJson(s));
 }
 
 std::string SummaryToText(const EvalSummary& s) {
@@ -151,11 +202,11 @@ std::string SummaryToText(const EvalSummary& s) {
       "centre error  median %.2f px, mean %.2f px\n"
       "3D error      median %.1f mm, mean %.1f mm (%d frames)\n"
       "no-head frames given a window %.1f %%; visible frames lost %.1f %%\n"
-      "recovery after reappearance: median %.1f frames over %d events (%d never recovered)\n",
+      "recovery after reappearance: median %.1f frames over %d events (%d never recovered)\n%s",
       s.sequences, s.frames, s.visible_frames, s.no_head_frames, 100 * s.success_50, 100 * s.success_60,
       100 * s.success_70, s.auc, s.center_error_px_median, s.center_error_px_mean, s.error_3d_mm_median,
       s.error_3d_mm_mean, s.error_3d_frames, 100 * s.false_window_rate, 100 * s.lost_rate,
-      s.recovery_frames_median, s.recovery_events, s.unrecovered);
+      s.recovery_frames_median, s.recovery_events, s.unrecovered, EdgeSplitText(s));
 }
 
 std::string SuccessCurvesSvg(const std::vector<SequenceScores>& scores, const std::string& title) {

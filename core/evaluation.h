@@ -5,6 +5,7 @@
 #ifndef HEADTRACK_CORE_EVALUATION_H_
 #define HEADTRACK_CORE_EVALUATION_H_
 
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -21,6 +22,10 @@ struct SequenceScores {
   int visible_frames = 0;
   int no_head_frames = 0;
   std::vector<double> iou;                 // one per visible frame
+  // With the picture's size: one per visible frame, 1 when the label window lies within half a
+  // pixel of the picture's border (the edge cuts the head, or is about to). Empty without it.
+  std::vector<uint8_t> at_edge;
+  int lost_at_edge = 0;                    // of lost_visible, those with at_edge
   std::vector<double> center_error_px;     // visible and tracking frames
   std::vector<double> error_3d_mm;         // visible, tracking, with a labelled 3D centre
   int false_windows = 0;                   // no-head frames that got a window
@@ -41,13 +46,21 @@ struct EvalSummary {
   double lost_rate = 0;          // of visible frames
   double recovery_frames_median = 0;
   int recovery_events = 0, unrecovered = 0;
+  // The visible frames split by where the head lies: wholly inside the picture, or at its edge
+  // (SequenceScores::at_edge). Only when every sequence was scored with its picture's size.
+  bool has_edge_split = false;
+  int inside_frames = 0, edge_frames = 0;
+  double success_50_inside = 0, success_70_inside = 0, lost_rate_inside = 0;
+  double success_50_edge = 0, success_70_edge = 0, lost_rate_edge = 0;
 };
 
 // A frame is "recovered" when it is tracking with IoU >= this.
 inline constexpr double kRecoveryIoU = 0.5;
 
+// `width` and `height`: the picture's size in the labels' pixels, for SequenceScores::at_edge;
+// 0 leaves it empty. InvalidArgument when only one of them is positive.
 absl::StatusOr<SequenceScores> ScoreSequence(const std::string& name, const std::vector<TrackResult>& results,
-                                             const std::vector<FrameLabel>& labels);
+                                             const std::vector<FrameLabel>& labels, int width = 0, int height = 0);
 
 EvalSummary Summarize(const std::vector<SequenceScores>& scores);
 

@@ -44,18 +44,33 @@ cols = [("seen >=0.7", "seen/full_method", "success_70", 100), ("seen >=0.5", "s
         ("no-head windows unseen", "unseen/full_method", "false_window_rate", 100),
         ("3D seen mm", "seen/full_method", "error_3d_mm_median", 1), ("3D unseen mm", "unseen/full_method", "error_3d_mm_median", 1),
         ("recovery unseen", "unseen/full_method", "recovery_frames_median", 1)]
-rows = []
-for s in range(first, last + 1):
-    m = json.load(open(f"{out}/seed{s}/metrics.json"))
-    rows.append([m[g][k] * f if g in m else None for _, g, k, f in cols])
-print("| seed | " + " | ".join(c[0] for c in cols) + " |")
-print("|---" * (len(cols) + 1) + "|")
+# The same frames split by where the head lies: wholly inside the picture, or at its edge.
+edge_cols = [("seen inside >=0.7", "seen/full_method", "success_70_inside", 100),
+             ("seen edge >=0.7", "seen/full_method", "success_70_edge", 100),
+             ("seen edge lost", "seen/full_method", "lost_rate_edge", 100),
+             ("unseen inside >=0.7", "unseen/full_method", "success_70_inside", 100),
+             ("unseen inside >=0.5", "unseen/full_method", "success_50_inside", 100),
+             ("unseen edge >=0.7", "unseen/full_method", "success_70_edge", 100),
+             ("unseen edge lost", "unseen/full_method", "lost_rate_edge", 100),
+             ("unseen edge frames", "unseen/full_method", "edge_frames", 1)]
 fmt = lambda v: "-" if v is None else f"{v:.1f}"
-for s, r in zip(range(first, last + 1), rows):
-    print(f"| {s} | " + " | ".join(fmt(v) for v in r) + " |")
-means = []
-for i in range(len(cols)):
-    vals = [r[i] for r in rows if r[i] is not None]
-    means.append(sum(vals) / len(vals) if vals else None)
-print("| mean | " + " | ".join(fmt(v) for v in means) + " |")
+
+def table(cols):
+    rows = []
+    for s in range(first, last + 1):
+        m = json.load(open(f"{out}/seed{s}/metrics.json"))
+        rows.append([m[g][k] * f if g in m and k in m[g] else None for _, g, k, f in cols])
+    print("| seed | " + " | ".join(c[0] for c in cols) + " |")
+    print("|---" * (len(cols) + 1) + "|")
+    for s, r in zip(range(first, last + 1), rows):
+        print(f"| {s} | " + " | ".join(fmt(v) for v in r) + " |")
+    means = []
+    for i in range(len(cols)):
+        vals = [r[i] for r in rows if r[i] is not None]
+        means.append(sum(vals) / len(vals) if vals else None)
+    print("| mean | " + " | ".join(fmt(v) for v in means) + " |")
+
+table(cols)
+print()
+table(edge_cols)
 PY

@@ -35,7 +35,7 @@ int RunEval(const std::vector<std::string>& args) {
   std::string name = flags.Get("truth");
   while (name.size() > 1 && name.back() == '/') name.pop_back();
   name = name.substr(name.find_last_of('/') + 1);
-  auto scores = ScoreSequence(name, *results, truth->labels());
+  auto scores = ScoreSequence(name, *results, truth->labels(), truth->info().width, truth->info().height);
   if (!scores.ok()) return Fail("eval", scores.status());
   const EvalSummary summary = Summarize({*scores});
   std::printf("%s", SummaryToText(summary).c_str());

@@ -54,7 +54,7 @@ absl::StatusOr<GroupResult> Evaluate(const std::shared_ptr<const Model>& model,
   for (const LabelledSequence* s : seqs) {
     auto results = TrackSequence(model, *s, options);
     if (!results.ok()) return results.status();
-    auto sc = ScoreSequence(s->name, *results, s->labels);
+    auto sc = ScoreSequence(s->name, *results, s->labels, s->info.width, s->info.height);
     if (!sc.ok()) return sc.status();
     g.scores.push_back(std::move(*sc));
   }

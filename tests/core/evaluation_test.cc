@@ -184,6 +184,63 @@ TEST(Evaluation, RejectsResultsThatDoNotMatchTheLabels) {
   EXPECT_EQ(f.status().code(), absl::StatusCode::kInvalidArgument);
 }
 
+// Six frames of a 20x20 picture. Inside: 0 (IoU 1), 3 (IoU 0.5), 5 (x1 = 19.4: IoU 1). At the edge
+// (within half a pixel of the border): 1 (x0 = 0: IoU 1), 2 (x1 = 20: lost), 4 (x1 = 19.6: IoU 1).
+Movie EdgeMovie() {
+  Movie m;
+  const Window w0{2, 2, 8, 8}, w1{0, 5, 6, 12}, w2{12, 4, 20, 10}, w3{5, 5, 10, 10}, w4{3, 3, 19.6, 9},
+      w5{3, 3, 19.4, 9};
+  m.labels = {Visible(0, w0), Visible(1, w1), Visible(2, w2), Visible(3, w3), Visible(4, w4), Visible(5, w5)};
+  m.results = {Tracking(0, w0), Tracking(1, w1), NotTracking(2),
+               Tracking(3, Window{5, 5, 10, 7.5}), Tracking(4, w4), Tracking(5, w5)};
+  return m;
+}
+
+TEST(Evaluation, SplitsTheVisibleFramesBetweenHeadsInsideThePictureAndHeadsAtItsEdge) {
+  const Movie m = EdgeMovie();
+  auto s = ScoreSequence("edge", m.results, m.labels, 20, 20);
+  ASSERT_TRUE(s.ok()) << s.status();
+  EXPECT_EQ(s->at_edge, (std::vector<uint8_t>{0, 1, 1, 0, 1, 0}));
+  EXPECT_EQ(s->lost_at_edge, 1);
+  const EvalSummary e = Summarize({*s});
+  ASSERT_TRUE(e.has_edge_split);
+  EXPECT_EQ(e.inside_frames, 3);
+  EXPECT_EQ(e.edge_frames, 3);
+  EXPECT_DOUBLE_EQ(e.success_50_inside, 1.0);
+  EXPECT_DOUBLE_EQ(e.success_70_inside, 2.0 / 3);
+  EXPECT_DOUBLE_EQ(e.lost_rate_inside, 0.0);
+  EXPECT_DOUBLE_EQ(e.success_50_edge, 2.0 / 3);
+  EXPECT_DOUBLE_EQ(e.success_70_edge, 2.0 / 3);
+  EXPECT_DOUBLE_EQ(e.lost_rate_edge, 1.0 / 3);
+  EXPECT_DOUBLE_EQ(e.success_70, 4.0 / 6);  // the pooled figure is unchanged by the split
+  EXPECT_TRUE(absl::StrContains(SummaryToJson(e), "\"edge_frames\": 3, \"success_50_edge\": 0.6667"));
+  EXPECT_TRUE(absl::StrContains(SummaryToText(e), "head at its edge        3 frames: IoU>=0.5 66.7 %"));
+}
+
+TEST(Evaluation, LeavesTheEdgeSplitOutWithoutEverySequencesPictureSize) {
+  const Movie m = EdgeMovie();
+  auto unsized = ScoreSequence("edge", m.results, m.labels);
+  auto sized = ScoreSequence("edge", m.results, m.labels, 20, 20);
+  ASSERT_TRUE(unsized.ok());
+  ASSERT_TRUE(sized.ok());
+  EXPECT_TRUE(unsized->at_edge.empty());
+  for (const EvalSummary& e : {Summarize({*unsized}), Summarize({*sized, *unsized})}) {
+    EXPECT_FALSE(e.has_edge_split);
+    EXPECT_EQ(e.edge_frames, 0);
+    EXPECT_FALSE(absl::StrContains(SummaryToJson(e), "edge_frames"));
+    EXPECT_FALSE(absl::StrContains(SummaryToText(e), "at its edge"));
+  }
+  EXPECT_EQ(Summarize({*sized, *sized}).edge_frames, 6);
+}
+
+TEST(Evaluation, RejectsAPictureSizeWithOnlyOneSide) {
+  const Movie m = EdgeMovie();
+  for (auto [w, h] : {std::pair{20, 0}, std::pair{0, 20}, std::pair{-1, 20}}) {
+    auto s = ScoreSequence("edge", m.results, m.labels, w, h);
+    EXPECT_EQ(s.status().code(), absl::StatusCode::kInvalidArgument) << w << "x" << h;
+  }
+}
+
 TEST(Evaluation, SuccessCurveCountsIousAtOrAboveEachThreshold) {
   const std::vector<double> c = SuccessCurve({0.25, 0.5, 1.0}, 5);  // thresholds 0, .25, .5, .75, 1
   ASSERT_EQ(c.size(), 5u);
