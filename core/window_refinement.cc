@@ -62,21 +62,23 @@ class CentreRuns {
   int first_row() const { return r0_; }
   int end_row() const { return r1_; }
   int cols() const { return cols_; }
-  // The foreground (at any depth) in the centre column below row y1, contiguous with the last
-  // foreground pixel of the read rows or below them, down to row y1: how many rows it continues
-  // past y1, and whether it reaches the picture's bottom.
-  void BelowWindow(double y1, int* rows_below, bool* reaches_bottom) const {
+  // The foreground (at any depth) in column c below row y1, contiguous with the last foreground
+  // pixel of the read rows or below them, down to row y1: how many rows it continues past y1, and
+  // whether it reaches the picture's bottom. c lies in the picture.
+  void BelowWindow(int c, double y1, int* rows_below, bool* reaches_bottom) const {
     const int rows = static_cast<int>(f_->rows());
     const int last = std::clamp(static_cast<int>(std::ceil(y1)) - 1, -1, rows - 1);
+    auto foreground = [&](int r) { return (*f_)(r, c) > 0.f; };
     *rows_below = 0;
     *reaches_bottom = false;
     int r = last;
-    while (r >= r0_ && !Foreground(r)) --r;
+    while (r >= r0_ && !foreground(r)) --r;
     if (r < r0_ || r < 0) return;
-    while (r + 1 < rows && Foreground(r + 1)) ++r;
+    while (r + 1 < rows && foreground(r + 1)) ++r;
     *rows_below = std::max(0, r - last);
     *reaches_bottom = r + 1 == rows;
   }
+  int centre_column() const { return cx_; }
   // The run [*a, *b] on row r; false when the centre column's pixel there is no head pixel.
   bool Run(int r, int* a, int* b) const {
     if (!Head(r, cx_)) return false;
@@ -113,7 +115,21 @@ SilhouetteRows CountSilhouetteRows(const DepthImage& f, const Window& w, const W
     ++(b + 1 - a > o.max_run_widths * w.width() ? out.wider : out.head_wide);
     out.at_side_edge += a == 0 || b + 1 == runs.cols();
   }
-  runs.BelowWindow(w.y1, &out.rows_below, &out.reaches_bottom);
+  runs.BelowWindow(runs.centre_column(), w.y1, &out.rows_below, &out.reaches_bottom);
+  // A head that the picture's side edge cuts has its centre, and its neck, beyond the window's
+  // centre column: every column of the window in the picture may show what is below.
+  constexpr double kEdgePx = 0.5;
+  if (w.x0 <= kEdgePx || w.x1 >= runs.cols() - kEdgePx) {
+    const int c0 = std::max(0, static_cast<int>(std::floor(w.x0)));
+    const int c1 = std::min(runs.cols(), static_cast<int>(std::ceil(w.x1)));
+    for (int c = c0; c < c1; ++c) {
+      int rows_below = 0;
+      bool reaches_bottom = false;
+      runs.BelowWindow(c, w.y1, &rows_below, &reaches_bottom);
+      out.rows_below = std::max(out.rows_below, rows_below);
+      out.reaches_bottom |= reaches_bottom;
+    }
+  }
   out.rows_above = runs.RowsAboveWindow();
   return out;
 }

@@ -64,7 +64,10 @@ Window RefineWindow(const DepthImage& foreground, const Window& w, const WindowR
 // Also what lies under the window (the neck and shoulders of a person): how many rows the
 // foreground (at any depth) in the centre column continues below the window's bottom, counted from
 // the run that holds the column's lowest foreground pixel between the window's top and bottom,
-// and whether it reaches the picture's bottom row. And above it: how many rows the foreground in
+// and whether it reaches the picture's bottom row. When the window lies within half a pixel of the
+// picture's left or right edge, the head is cut there and its neck need not lie under the window's
+// centre: then every column of the window in the picture is measured so, and the most rows below
+// (and reaching the bottom in any column) count. And above it: how many rows the foreground in
 // the centre column continues above the window's top, counted from the first foreground pixel of
 // the read rows. And how many of the read rows have foreground at any depth under the centre
 // column; that count is filled in whenever the window is finite and its centre column lies in the

@@ -155,6 +155,30 @@ TEST(SilhouetteRows, MeasureWhatContinuesBelowTheWindowInItsCentreColumn) {
   EXPECT_EQ(low_window.rows_below, 0);
 }
 
+TEST(SilhouetteRows, MeasureWhatContinuesBelowAWindowAtThePicturesSideEdgeInAnyOfItsColumns) {
+  // A head cut by the right edge (columns 26..31, rows 6..17) over a body that lies left of the
+  // window's centre column 28: columns 18..26 on rows 18..31.
+  DepthImage cut = DepthImage::Zero(32, 32);
+  cut.block(6, 26, 12, 6).setConstant(1.0f);
+  cut.block(18, 18, 14, 9).setConstant(1.05f);
+  const SilhouetteRows at_edge = CountSilhouetteRows(cut, Window{26, 6, 32, 18}, WindowRefinementOptions{});
+  EXPECT_EQ(at_edge.rows_below, 14);  // column 26: rows 18..31
+  EXPECT_TRUE(at_edge.reaches_bottom);
+  // The same layout two columns in from the edge: only the centre column counts, and nothing
+  // continues below the head there.
+  DepthImage inside = DepthImage::Zero(32, 32);
+  inside.block(6, 24, 12, 6).setConstant(1.0f);
+  inside.block(18, 16, 14, 9).setConstant(1.05f);
+  const SilhouetteRows in_picture = CountSilhouetteRows(inside, Window{24, 6, 30, 18}, WindowRefinementOptions{});
+  EXPECT_EQ(in_picture.rows_below, 0);
+  EXPECT_FALSE(in_picture.reaches_bottom);
+  // And at the left edge, mirrored.
+  const DepthImage left = cut.rowwise().reverse();
+  const SilhouetteRows at_left = CountSilhouetteRows(left, Window{0, 6, 6, 18}, WindowRefinementOptions{});
+  EXPECT_EQ(at_left.rows_below, 14);
+  EXPECT_TRUE(at_left.reaches_bottom);
+}
+
 TEST(SilhouetteRows, MeasureWhatContinuesAboveTheWindowAndTheForegroundUnderItsCentre) {
   // Nothing above the synthetic head: its top row is the window's.
   const SilhouetteRows head = CountSilhouetteRows(HeadAndBody(), Window{10, 6, 20, 18}, WindowRefinementOptions{});
