@@ -138,7 +138,8 @@ struct TrackerOptions {
   // 6's unseen seq06_s07, a head half out at the right edge, whose arm hid the body under the
   // window's centre column, went from lost on frames 12 to 28 to lost on 12 to 14 only; unseen
   // success at IoU >= 0.7 on seeds 1 to 7 85.0 -> 85.5 % (seed 6 82.1 -> 85.4, no other seed
-  // moved), seen and no-head windows unchanged; seeds 8 to 12 unchanged.
+  // moved), seen and no-head windows unchanged; on seeds 8 to 12 only seed 12's seen movies
+  // moved, 79.3 -> 79.0 % at IoU >= 0.7 and 85.7 -> 86.2 % at 0.5.
   double acquire_body_below_heights = 1.0;
   // Starting a track also reports the head lost when more than this fraction of the window's
   // upper rows that have head pixels under its centre are wider than a head (a keeping track needs
