@@ -49,6 +49,9 @@ absl::Status TrackerOptions::Validate() const {
   if (!(no_head_margin >= 0 && no_head_margin <= no_head_doubt_margin)) {
     return absl::InvalidArgumentError("no_head_margin must be in [0, no_head_doubt_margin]");
   }
+  if (!(acquire_proposal_head_width_m >= 0 && acquire_proposal_head_width_m <= 1)) {
+    return absl::InvalidArgumentError("acquire_proposal_head_width_m must be in [0, 1] (metres)");
+  }
   if (!(acquire_body_below_heights >= 0 && acquire_body_below_heights <= 16)) {
     return absl::InvalidArgumentError("acquire_body_below_heights must be in [0, 16]");
   }
@@ -171,8 +174,13 @@ absl::StatusOr<TrackResult> Tracker::TrackFrame(const DepthImage& frame, const I
     return result;
   }
 
-  const bool use_window = options_.use_previous_window && has_previous_ && was_tracking_;
-  ComputeSignature(work_, use_window ? previous_work_ : Window{}, cfg.signature, &signature_);
+  const bool tracked_window = options_.use_previous_window && has_previous_ && was_tracking_;
+  const std::optional<Window> proposal =
+      options_.use_previous_window && !tracked_window
+          ? ProposeHeadWindow(work_, cfg.working_intrinsics.fx_px, options_.acquire_proposal_head_width_m)
+          : std::nullopt;
+  const bool use_window = tracked_window || proposal.has_value();
+  ComputeSignature(work_, tracked_window ? previous_work_ : proposal.value_or(Window{}), cfg.signature, &signature_);
   MatchResult match;
   const int n = options_.mode == InterpolationMode::kNearestOnly ? 1 : options_.max_candidates;
   index_->Match(signature_, use_window, n, &match);

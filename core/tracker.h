@@ -104,6 +104,16 @@ struct TrackerOptions {
   bool release_buffers = false;
   // Use the previous window in D (the K3 term). Always off on the first frame and after a loss.
   bool use_previous_window = true;
+  // While no track runs, the K3 term uses instead a window of this width (metres) on the top of
+  // the segmented foreground (ProposeHeadWindow), so that the candidates come from
+  // representatives whose heads were near there; 0 matches without a window term, as the paper
+  // does. Only with use_previous_window. (Choice: 0.16 against 0 on the paper experiment, seeds 1
+  // to 7: success at IoU >= 0.7 seen 79.7 -> 80.0 %, unseen 85.5 -> 85.7 %, head scan 64.1 ->
+  // 64.3 %; no-head windows seen 1.6 -> 1.7 %. Seeds 8 to 12: seen 79.1 -> 79.5 %, unseen 75.5 ->
+  // 75.7 %, scan 52.1 -> 52.0 %, unseen median recovery 1.5 -> 1.1 frames, no-head windows
+  // unchanged. Widths 0.13 and 0.2 gave 79.9 / 85.7 % on seeds 1 to 7, 0.13 with 1.9 % no-head
+  // windows.)
+  double acquire_proposal_head_width_m = 0.16;
   // Let the previous window guide segmentation (see Segmenter::Segment) while tracking.
   bool guided_segmentation = true;
   // Widen the interpolated window's sides to the segmented head's silhouette (RefineWindow; on by

@@ -156,4 +156,30 @@ Window RefineWindow(const DepthImage& f, const Window& w, const WindowRefinement
   return out;
 }
 
+std::optional<Window> ProposeHeadWindow(const DepthImage& f, double fx_px, double head_width_m) {
+  if (!(head_width_m > 0 && fx_px > 0)) return std::nullopt;
+  const int rows = static_cast<int>(f.rows()), cols = static_cast<int>(f.cols());
+  int top = -1;
+  for (int r = 0; r < rows && top < 0; ++r) {
+    int n = 0;
+    for (int c = 0; c < cols; ++c) n += f(r, c) > 0.f;
+    if (n >= 2) top = r;
+  }
+  if (top < 0) return std::nullopt;
+  constexpr int kRows = 4;
+  double sum_c = 0, sum_z = 0;
+  int n = 0;
+  for (int r = top; r < std::min(rows, top + kRows); ++r) {
+    for (int c = 0; c < cols; ++c) {
+      if (!(f(r, c) > 0.f)) continue;
+      sum_c += c + 0.5;
+      sum_z += f(r, c);
+      ++n;
+    }
+  }
+  const double cx = sum_c / n, z = sum_z / n;
+  const double w = head_width_m * fx_px / z, h = kProposalAspect * w;
+  return Window{cx - 0.5 * w, static_cast<double>(top), cx + 0.5 * w, top + h};
+}
+
 }  // namespace headtrack

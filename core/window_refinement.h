@@ -19,6 +19,8 @@
 #ifndef HEADTRACK_CORE_WINDOW_REFINEMENT_H_
 #define HEADTRACK_CORE_WINDOW_REFINEMENT_H_
 
+#include <optional>
+
 #include "core/types.h"
 
 namespace headtrack {
@@ -85,6 +87,15 @@ struct SilhouetteRows {
 };
 SilhouetteRows CountSilhouetteRows(const DepthImage& foreground, const Window& w,
                                    const WindowRefinementOptions& options);
+
+// Where a head probably is when nothing says so yet: on the top of the foreground. The top row is
+// the first with at least two foreground pixels; the window's centre column and its depth are the
+// mean column and mean depth of the foreground on that row and the three below it. It is
+// `head_width_m` wide at that depth (through `fx_px`), kProposalAspect times as tall, and its top
+// lies on that row. Nothing when `foreground` holds fewer than two pixels on every row, or the
+// width is not positive.
+inline constexpr double kProposalAspect = 1.35;  // the training heads' height over width: 1.20 to 1.51
+std::optional<Window> ProposeHeadWindow(const DepthImage& foreground, double fx_px, double head_width_m);
 
 }  // namespace headtrack
 

@@ -107,6 +107,7 @@ TrackerOptions HandOptions(InterpolationMode mode = InterpolationMode::kFull) {
   o.acquire_correlation = 0.6;
   o.no_head_margin = 1.0;
   o.use_previous_window = true;
+  o.acquire_proposal_head_width_m = 0;  // the first frame matches without a window term, as the paper does
   o.smoothing = false;
   o.refinement.enabled = false;  // the interpolated window itself
   o.require_head_silhouette = true;
@@ -593,6 +594,40 @@ TEST(Tracker, ReportsLostWhenTheForegroundContinuesFarAboveTheWindow) {
   auto lost = strict.Track(tall, kK);
   ASSERT_TRUE(lost.ok());
   EXPECT_EQ(lost->status, TrackStatus::kLost);
+}
+
+TEST(Tracker, StartsATrackWithTheWindowTermOnAProposalAtTheTopOfTheForeground) {
+  // Two representatives that differ only in their windows, so that without a window term they tie
+  // and the first, low one is the nearest. The block's top row is 4 and its mean column there 8.0,
+  // at 1.0 m: a 0.16 m proposal is 2.56 pixels wide, {6.72, 4, 9.28, 7.456}, which the second
+  // window, {6.5, 4, 9.5, 7.5}, all but covers.
+  const Window low{4, 8, 12, 12}, high{6.5, 4, 9.5, 7.5};
+  const auto model = MakeModel({Rep(102.f, low, HalfPatch(4, 4, 1.2f)), Rep(102.f, high, HalfPatch(4, 4, 1.2f))});
+  TrackerOptions o = HandOptions(InterpolationMode::kNearestOnly);
+  o.require_head_silhouette = false;  // a window narrower than the block
+  Tracker plain(model, o);
+  auto a = plain.Track(BlockFrame(), kK);
+  ASSERT_TRUE(a.ok()) << a.status();
+  ASSERT_EQ(a->status, TrackStatus::kTracking);
+  EXPECT_DOUBLE_EQ(a->window.y0, low.y0);
+  o.acquire_proposal_head_width_m = 0.16;
+  Tracker proposing(model, o);
+  auto b = proposing.Track(BlockFrame(), kK);
+  ASSERT_TRUE(b.ok()) << b.status();
+  ASSERT_EQ(b->status, TrackStatus::kTracking);
+  EXPECT_DOUBLE_EQ(b->window.x0, high.x0);
+  EXPECT_DOUBLE_EQ(b->window.y0, high.y0);
+  EXPECT_DOUBLE_EQ(b->window.y1, high.y1);
+}
+
+TEST(TrackerOptions, RejectAProposalWidthOutsideZeroToOneMetre) {
+  TrackerOptions o;
+  for (double w : {-0.1, 1.5}) {
+    o.acquire_proposal_head_width_m = w;
+    EXPECT_EQ(o.Validate().code(), absl::StatusCode::kInvalidArgument) << w;
+  }
+  o.acquire_proposal_head_width_m = 0;
+  EXPECT_TRUE(o.Validate().ok());
 }
 
 TEST(TrackerOptions, RejectANoHeadMarginBeyondTheDoubtMargin) {

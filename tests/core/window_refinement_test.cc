@@ -207,5 +207,31 @@ TEST(SilhouetteRows, AreZeroWithoutForegroundOrForAWindowOutsideThePicture) {
   EXPECT_EQ(beside.head_wide + beside.wider, 0);
 }
 
+TEST(ProposeHeadWindow, PutsAHeadWideWindowOnTheTopOfTheForeground) {
+  // The head's top row is 6; rows 6..9 hold columns 10..19 at 1.0 m: mean column 15.0. With
+  // fx = 20, 0.16 m is 3.2 pixels, and the window is 1.35 times as tall.
+  const std::optional<Window> w = ProposeHeadWindow(HeadAndBody(), 20.0, 0.16);
+  ASSERT_TRUE(w.has_value());
+  ExpectWindow(*w, 13.4, 6.0, 16.6, 6.0 + 1.35 * 3.2);
+}
+
+TEST(ProposeHeadWindow, StartsOnTheFirstRowWithTwoForegroundPixels) {
+  DepthImage f = HeadAndBody();
+  f(2, 3) = 1.0f;  // a lone pixel is not the top
+  f(3, 14) = f(3, 15) = 2.0f;  // two pixels are: rows 3..6 then hold them and the head's row 6
+  const std::optional<Window> w = ProposeHeadWindow(f, 20.0, 0.16);
+  ASSERT_TRUE(w.has_value());
+  const double z = (2 * 2.0 + 10 * 1.0) / 12, width = 0.16 * 20.0 / z;  // mean column (14.5 + 15.5 + 150) / 12 = 15
+  ExpectWindow(*w, 15.0 - width / 2, 3.0, 15.0 + width / 2, 3.0 + 1.35 * width);
+}
+
+TEST(ProposeHeadWindow, ProposesNothingWithoutForegroundOrWidth) {
+  EXPECT_FALSE(ProposeHeadWindow(DepthImage::Zero(32, 32), 20.0, 0.16).has_value());
+  DepthImage lone = DepthImage::Zero(32, 32);
+  lone(5, 5) = 1.0f;
+  EXPECT_FALSE(ProposeHeadWindow(lone, 20.0, 0.16).has_value());
+  EXPECT_FALSE(ProposeHeadWindow(HeadAndBody(), 20.0, 0.0).has_value());
+}
+
 }  // namespace
 }  // namespace headtrack
