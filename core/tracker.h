@@ -102,7 +102,8 @@ struct TrackerOptions {
   // For servers with many open, mostly idle streams; costs a few allocations per frame, and
   // last_foreground() is then empty.
   bool release_buffers = false;
-  // Use the previous window in D (the K3 term). Always off on the first frame and after a loss.
+  // Use the previous window in D (the K3 term). Never on the first frame or after a loss; there
+  // the term takes acquire_proposal_head_width_m's proposal instead. Off: no window term at all.
   bool use_previous_window = true;
   // While no track runs, the K3 term uses instead a window of this width (metres) on the top of
   // the segmented foreground (ProposeHeadWindow), so that the candidates come from

@@ -102,9 +102,11 @@ int RunRemoteTrack(const FlagParser& flags) {
     return Fail("track", absl::InvalidArgumentError(
                              "--drop-ratio is not available with --server (the server uses its default)"));
   }
-  if (flags.GetBool("no-static-scene")) {
-    return Fail("track", absl::InvalidArgumentError(
-                             "--no-static-scene is not available with --server (the server uses its default)"));
+  for (const char* f : {"no-static-scene", "no-proposal"}) {
+    if (flags.GetBool(f)) {
+      return Fail("track", absl::InvalidArgumentError(absl::StrCat(
+                               "--", f, " is not available with --server (the server uses its default)")));
+    }
   }
   auto reader = SequenceReader::Open(flags.positionals()[0]);
   if (!reader.ok()) return Fail("track", reader.status());

@@ -33,11 +33,13 @@ flags:
                         them (default 2.5; 0 aligns every candidate to the end)
   --no-static-scene     forget still clutter (depths that held for 15 frames away from the
                         tracked head): keep candidates on it, and leave it in the picture when
-                        starting a track)" HT_REMOTE_SECURITY_USAGE;
+                        starting a track
+  --no-proposal         start tracks as the paper does, matching without a window term, instead
+                        of with a head-sized window on the top of the foreground)" HT_REMOTE_SECURITY_USAGE;
 
 int RunTrack(const std::vector<std::string>& args) {
   FlagParser flags;
-  flags.Value("model").Value("out").Value("server").Value("model-name").Value("mode").Value("drop-ratio").Bool("smoothing").Bool("no-static-scene");
+  flags.Value("model").Value("out").Value("server").Value("model-name").Value("mode").Value("drop-ratio").Bool("smoothing").Bool("no-static-scene").Bool("no-proposal");
   DeclareRemoteSecurityFlags(flags);
   if (auto s = flags.Parse(args); !s.ok()) return Usage("track", std::string(s.message()), kUsage);
   if (!flags.Has("out")) return Usage("track", "--out RESULTS.csv is required", kUsage);

@@ -8,6 +8,7 @@ absl::StatusOr<TrackerOptions> TrackerOptionsFromFlags(const FlagParser& flags) 
   TrackerOptions o;
   o.smoothing = flags.GetBool("smoothing");
   o.static_scene.enabled = !flags.GetBool("no-static-scene");
+  if (flags.GetBool("no-proposal")) o.acquire_proposal_head_width_m = 0;
   const std::string mode = flags.Get("mode", "full");
   if (mode == "full") {
     o.mode = InterpolationMode::kFull;

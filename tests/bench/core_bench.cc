@@ -147,7 +147,8 @@ void BM_MatchIndex(benchmark::State& state) {
 }
 BENCHMARK(BM_MatchIndex)->Apply(RepresentativeCounts)->Unit(benchmark::kMicrosecond);
 
-// The same without the window term (first frame, after a loss): only D0 bounds the search.
+// The same without the window term (the paper's first frame and recovery; the tracker then uses a
+// proposal window unless TrackerOptions::acquire_proposal_head_width_m is 0): only D0 bounds the search.
 void BM_MatchIndexNoWindow(benchmark::State& state) {
   const auto index = IndexFor(static_cast<int>(state.range(0)));
   const auto& frames = Frames();

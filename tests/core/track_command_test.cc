@@ -1,5 +1,5 @@
 // Tests the `headtrack track` command's tracker flags end to end: a quick simulated movie, a model
-// trained on it, the --drop-ratio values it accepts and refuses, and --no-static-scene.
+// trained on it, the --drop-ratio values it accepts and refuses, --no-static-scene and --no-proposal.
 #include <string>
 
 #include "core/file_util.h"
@@ -52,6 +52,35 @@ TEST_F(TrackCommand, TracksWithoutTheStillSceneOnRequestButNotThroughAServer) {
   EXPECT_NE(RunHeadtrack("track --server 127.0.0.1:1 --out " + tmp.Sub("bad.csv") + " --no-static-scene " + movie, log,
                          &out), 0);
   EXPECT_NE(out.find("--no-static-scene is not available with --server"), std::string::npos) << out;
+  EXPECT_FALSE(PathExists(tmp.Sub("bad.csv")));
+}
+
+TEST_F(TrackCommand, StartsTracksWithoutTheHeadProposalUnderNoProposalAndRefusesItWithAServer) {
+  ScopedTempDir tmp;
+  const std::string log = tmp.Sub("log.txt");
+  // The whole quick preset (3 movies of 60 frames): a model trained on the 12 frames of
+  // SimulateAndTrainQuick starts its one movie's tracks the same way either way.
+  std::string out;
+  ASSERT_EQ(RunHeadtrack("simulate --preset quick --out " + tmp.Sub("movies"), log), 0) << io_test::ReadFileBytes(log);
+  const std::string movie = tmp.Sub("movies/seq00_s01"), model = tmp.Sub("model.htm");
+  ASSERT_EQ(RunHeadtrack("train --out " + model + " " + tmp.Sub("movies/seq00_s01") + " " + tmp.Sub("movies/seq01_s02") +
+                             " " + tmp.Sub("movies/seq02_s03"),
+                         log),
+            0)
+      << io_test::ReadFileBytes(log);
+  ASSERT_EQ(RunHeadtrack("track --model " + model + " --out " + tmp.Sub("paper.csv") + " --no-proposal " + movie, log,
+                         &out), 0) << out;
+  ASSERT_EQ(RunHeadtrack("track --model " + model + " --out " + tmp.Sub("proposal.csv") + " " + movie, log, &out), 0)
+      << out;
+  // Tracks start from other candidates, so some windows differ.
+  EXPECT_NE(io_test::ReadFileBytes(tmp.Sub("paper.csv")), io_test::ReadFileBytes(tmp.Sub("proposal.csv")));
+  ASSERT_EQ(RunHeadtrack("render --model " + model + " --out " + tmp.Sub("paper.png") + " --no-proposal " + movie, log,
+                         &out), 0) << out;
+  EXPECT_TRUE(PathExists(tmp.Sub("paper.png")));
+
+  EXPECT_NE(RunHeadtrack("track --server 127.0.0.1:1 --out " + tmp.Sub("bad.csv") + " --no-proposal " + movie, log,
+                         &out), 0);
+  EXPECT_NE(out.find("--no-proposal is not available with --server"), std::string::npos) << out;
   EXPECT_FALSE(PathExists(tmp.Sub("bad.csv")));
 }
 
