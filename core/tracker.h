@@ -32,7 +32,16 @@ enum class InterpolationMode {
 
 struct TrackerOptions {
   // At most this many candidates (the n smallest D) enter correlation and interpolation.
-  int max_candidates = 48;
+  // (Choice: D ranks the representatives only roughly by how well they will correlate. With 128
+  // candidates, those ranked beyond the 48th carried 45 % of the interpolation weight on average
+  // (seeds 1, 3 and 5, seen movies). On the paper experiment, success at IoU >= 0.7 against 48,
+  // seeds 1 to 7 seen / unseen / head scan: 80.0 / 85.7 / 64.3 % with 48, 81.1 / 86.7 / 67.1 %
+  // with 96 and 81.4 / 86.7 / 68.7 % with 128; 256 gained nothing more. On seeds 8 to 12, never used
+  // to choose: 79.5 / 75.7 / 52.0 % with 48, 81.1 / 77.7 / 58.6 % with 96 and 81.4 / 76.8 / 60.0 %
+  // with 128. Seen no-head frames given a window: 1.7 -> 2.6 % (seed 7: 2.5 -> 6.2 %) on seeds 1 to
+  // 7, 1.6 -> 1.2 % on seeds 8 to 12. Each candidate costs an alignment, so a frame costs about 1.4
+  // times as much as with 48: see BENCHMARKS.md.)
+  int max_candidates = 96;
   // Candidates with D above candidate_ratio * (best D) are dropped.
   double candidate_ratio = 4.0;
   // Exponents of the interpolation weights (D^K6 C^K7)^-1. The paper gives 1 to 5; a strong

@@ -98,9 +98,11 @@ int RunRemoteTrack(const FlagParser& flags) {
     return Fail("track",
                 absl::InvalidArgumentError("--mode is not available with --server (the server tracks in full mode)"));
   }
-  if (flags.Has("drop-ratio")) {
-    return Fail("track", absl::InvalidArgumentError(
-                             "--drop-ratio is not available with --server (the server uses its default)"));
+  for (const char* f : {"candidates", "drop-ratio"}) {
+    if (flags.Has(f)) {
+      return Fail("track", absl::InvalidArgumentError(absl::StrCat(
+                               "--", f, " is not available with --server (the server uses its default)")));
+    }
   }
   for (const char* f : {"no-static-scene", "no-proposal"}) {
     if (flags.GetBool(f)) {

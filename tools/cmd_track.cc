@@ -29,6 +29,8 @@ flags:
   --out RESULTS.csv     results file to write (required)
   --smoothing           one-euro smoothing of the window and 3D centre
   --mode M              full (default), nearest or no-correlation (ablations)
+  --candidates N        correlate and interpolate the N representatives nearest by D (1..256,
+                        default 96); fewer are faster and less accurate (see BENCHMARKS.md)
   --drop-ratio R        drop candidates that cannot correlate within R times the best C before
                         them (default 2.5; 0 aligns every candidate to the end)
   --no-static-scene     forget still clutter (depths that held for 15 frames away from the
@@ -39,7 +41,7 @@ flags:
 
 int RunTrack(const std::vector<std::string>& args) {
   FlagParser flags;
-  flags.Value("model").Value("out").Value("server").Value("model-name").Value("mode").Value("drop-ratio").Bool("smoothing").Bool("no-static-scene").Bool("no-proposal");
+  flags.Value("model").Value("out").Value("server").Value("model-name").Value("mode").Value("candidates").Value("drop-ratio").Bool("smoothing").Bool("no-static-scene").Bool("no-proposal");
   DeclareRemoteSecurityFlags(flags);
   if (auto s = flags.Parse(args); !s.ok()) return Usage("track", std::string(s.message()), kUsage);
   if (!flags.Has("out")) return Usage("track", "--out RESULTS.csv is required", kUsage);

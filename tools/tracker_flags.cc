@@ -19,6 +19,14 @@ absl::StatusOr<TrackerOptions> TrackerOptionsFromFlags(const FlagParser& flags) 
   } else {
     return absl::InvalidArgumentError(absl::StrCat("--mode must be full, nearest or no-correlation, got '", mode, "'"));
   }
+  if (flags.Has("candidates")) {
+    const absl::StatusOr<int> n = flags.GetInt("candidates", o.max_candidates);
+    if (!n.ok()) return n.status();
+    o.max_candidates = *n;
+    if (absl::Status s = o.Validate(); !s.ok()) {
+      return absl::InvalidArgumentError(absl::StrCat("--candidates must be in 1..256, got ", *n));
+    }
+  }
   if (flags.Has("drop-ratio")) {
     const absl::StatusOr<double> ratio = flags.GetDouble("drop-ratio", o.drop_correlation_ratio);
     if (!ratio.ok()) return ratio.status();

@@ -1,5 +1,6 @@
 // Tests the `headtrack track` command's tracker flags end to end: a quick simulated movie, a model
-// trained on it, the --drop-ratio values it accepts and refuses, --no-static-scene and --no-proposal.
+// trained on it, the --candidates and --drop-ratio values it accepts and refuses, --no-static-scene
+// and --no-proposal.
 #include <string>
 
 #include "core/file_util.h"
@@ -35,6 +36,33 @@ TEST_F(TrackCommand, TracksWithoutDroppingAtADropRatioOfZeroAndRefusesOneBetween
   // A server tracks with its own options, so the flag is refused before connecting.
   EXPECT_NE(RunHeadtrack("track --server 127.0.0.1:1 --out " + tmp.Sub("bad.csv") + " --drop-ratio 3 " + movie, log, &out), 0);
   EXPECT_NE(out.find("--drop-ratio is not available with --server"), std::string::npos) << out;
+}
+
+TEST_F(TrackCommand, InterpolatesAsManyCandidatesAsAskedAndRefusesACountOutsideOneTo256) {
+  ScopedTempDir tmp;
+  const std::string log = tmp.Sub("log.txt");
+  std::string out, movie, model;
+  ASSERT_TRUE(cli_test::SimulateAndTrainQuick(tmp.path(), log, &movie, &model)) << io_test::ReadFileBytes(log);
+  const std::string track = "track --model " + model + " --out ";
+
+  ASSERT_EQ(RunHeadtrack(track + tmp.Sub("one.csv") + " --candidates 1 " + movie, log, &out), 0) << out;
+  ASSERT_EQ(RunHeadtrack(track + tmp.Sub("default.csv") + " " + movie, log, &out), 0) << out;
+  // One candidate proposes its own window; the default interpolates several.
+  EXPECT_NE(io_test::ReadFileBytes(tmp.Sub("one.csv")), io_test::ReadFileBytes(tmp.Sub("default.csv")));
+
+  for (const char* bad : {"0", "257"}) {
+    EXPECT_NE(RunHeadtrack(track + tmp.Sub("bad.csv") + " --candidates " + bad + " " + movie, log, &out), 0);
+    EXPECT_NE(out.find(std::string("--candidates must be in 1..256, got ") + bad), std::string::npos) << out;
+    EXPECT_FALSE(PathExists(tmp.Sub("bad.csv")));
+  }
+  EXPECT_NE(RunHeadtrack(track + tmp.Sub("bad.csv") + " --candidates many " + movie, log, &out), 0);
+  EXPECT_NE(out.find("candidates"), std::string::npos) << out;
+  ASSERT_EQ(RunHeadtrack("render --model " + model + " --out " + tmp.Sub("one.png") + " --candidates 1 " + movie, log,
+                         &out), 0) << out;
+  EXPECT_TRUE(PathExists(tmp.Sub("one.png")));
+
+  EXPECT_NE(RunHeadtrack("track --server 127.0.0.1:1 --out " + tmp.Sub("bad.csv") + " --candidates 8 " + movie, log, &out), 0);
+  EXPECT_NE(out.find("--candidates is not available with --server"), std::string::npos) << out;
 }
 
 TEST_F(TrackCommand, TracksWithoutTheStillSceneOnRequestButNotThroughAServer) {
