@@ -3,7 +3,7 @@
 # seed, with their mean: a single seed's movies can be kinder or harder than most.
 # Usage: scripts/seeds.sh [FIRST [LAST]]   (default seeds 1 to 7)
 # Environment: OUT_DIR (default out/seeds), HEADTRACK (default build/bin/headtrack), THREADS
-# (default 2). Each seed's report stays in OUT_DIR/seedN/. Needs a build (scripts/build.sh).
+# (default 2), CANDIDATES (default: the tracker's, `headtrack experiment --candidates`). Each seed's report stays in OUT_DIR/seedN/. Needs a build (scripts/build.sh).
 set -euo pipefail
 
 root=$(cd "$(dirname "$0")/.." && pwd)
@@ -12,6 +12,8 @@ last=${2:-7}
 out=${OUT_DIR:-$root/out/seeds}
 bin=${HEADTRACK:-$root/build/bin/headtrack}
 threads=${THREADS:-2}
+extra=()
+if [[ -n "${CANDIDATES:-}" ]]; then extra=(--candidates "$CANDIDATES"); fi
 
 if [[ ! -x "$bin" ]]; then
   echo "seeds.sh: $bin not found; build first (bash scripts/build.sh)" >&2
@@ -27,7 +29,7 @@ mkdir -p "$out"
 cd "$root"
 for ((s = first; s <= last; s++)); do
   echo "seed $s of $first..$last" >&2
-  if ! "$bin" experiment --preset paper --seed "$s" --threads "$threads" --out "$out/seed$s" >"$out/seed$s.log" 2>&1; then
+  if ! "$bin" experiment --preset paper --seed "$s" --threads "$threads" "${extra[@]}" --out "$out/seed$s" >"$out/seed$s.log" 2>&1; then
     echo "seeds.sh: seed $s failed; see $out/seed$s.log" >&2
     exit 1
   fi

@@ -36,6 +36,8 @@ flags:
                     held-out movie of each of the 6 training subjects; quick: a small version
   --seed N          simulation seed (default 1)
   --head-scan FILE  OBJ head for the unseen-geometry test (default: the shared head scan when present)
+  --candidates N    representatives the full method and its variants correlate and interpolate
+                    (1..256, default 96; the nearest-only ablation keeps its one)
   --threads N       worker threads (default: all cores))";
 
 struct Variant {
@@ -79,11 +81,11 @@ absl::StatusOr<std::vector<sim::SimulatedSequence>> SimulateAll(const std::vecto
 }
 
 absl::Status WriteMontage(const std::shared_ptr<const Model>& model, const LabelledSequence& seq,
-                          const std::string& path) {
+                          const TrackerOptions& options, const std::string& path) {
   MontageOptions mo;
   mo.frames = 18;
   mo.scale = 3;
-  auto picture = TrackMontage(model, seq, TrackerOptions{}, mo);
+  auto picture = TrackMontage(model, seq, options, mo);
   if (!picture.ok()) return picture.status();
   return WritePngRgb(path, *picture);
 }
@@ -91,14 +93,23 @@ absl::Status WriteMontage(const std::shared_ptr<const Model>& model, const Label
 int RunExperiment(const std::vector<std::string>& args) {
   const auto t0 = std::chrono::steady_clock::now();
   FlagParser flags;
-  flags.Value("preset").Value("out").Value("seed").Value("head-scan").Value("threads");
+  flags.Value("preset").Value("out").Value("seed").Value("head-scan").Value("threads").Value("candidates");
   if (auto s = flags.Parse(args); !s.ok()) return Usage("experiment", std::string(s.message()), kUsage);
   if (!flags.Has("out")) return Usage("experiment", "--out DIR is required", kUsage);
   const std::string preset = flags.Get("preset", "paper");
   if (preset != "paper" && preset != "quick") return Usage("experiment", "--preset must be paper or quick", kUsage);
   auto seed = flags.GetInt("seed", 1);
   auto threads_flag = flags.GetInt("threads", 0);
-  if (!seed.ok() || !threads_flag.ok()) return Usage("experiment", "--seed and --threads take integers", kUsage);
+  auto candidates = flags.GetInt("candidates", TrackerOptions{}.max_candidates);
+  if (!seed.ok() || !threads_flag.ok() || !candidates.ok()) {
+    return Usage("experiment", "--seed, --threads and --candidates take integers", kUsage);
+  }
+  // Every variant and test tracks with these options, apart from what a variant changes.
+  TrackerOptions base;
+  base.max_candidates = *candidates;
+  if (!base.Validate().ok()) {
+    return Usage("experiment", absl::StrCat("--candidates must be in 1..256, got ", *candidates), kUsage);
+  }
   const int threads = *threads_flag > 0 ? *threads_flag : std::max(1u, std::thread::hardware_concurrency());
   const std::string out = flags.Get("out");
   if (auto s = MakeDirs(out); !s.ok()) return Fail("experiment", s);
@@ -146,7 +157,7 @@ int RunExperiment(const std::vector<std::string>& args) {
   for (auto* s : train) train_frames += static_cast<int>(s->frames.size());
 
   // 3. Evaluate the method and its ablations.
-  std::vector<Variant> variants(4);
+  std::vector<Variant> variants(4, Variant{"", base});
   variants[0].name = "nearest representative only";
   variants[0].options.mode = InterpolationMode::kNearestOnly;
   variants[1].name = "interpolation without correlation";
@@ -191,10 +202,10 @@ int RunExperiment(const std::vector<std::string>& args) {
     if (!scan_sim.ok()) return Fail("experiment", scan_sim.status());
     std::vector<const LabelledSequence*> ptrs;
     for (const auto& s : *scan_sim) ptrs.push_back(&s.seq);
-    auto g = Evaluate(*model, ptrs, TrackerOptions{});
+    auto g = Evaluate(*model, ptrs, base);
     if (!g.ok()) return Fail("experiment", g.status());
     scan_r = std::move(*g);
-    (void)WriteMontage(*model, (*scan_sim)[0].seq, out + "/montage_scan.png");
+    (void)WriteMontage(*model, (*scan_sim)[0].seq, base, out + "/montage_scan.png");
   } else {
     scan_note = "not run: no head scan found (pass --head-scan FILE.obj)";
   }
@@ -206,9 +217,9 @@ int RunExperiment(const std::vector<std::string>& args) {
   if (!seen.empty()) {
     (void)WriteFileAtomically(out + "/success_seen.svg",
                               SuccessCurvesSvg(seen_r["full method"].scores, "seen subjects (cf. the paper's Figure 10)"));
-    (void)WriteMontage(*model, *seen[0], out + "/montage_seen.png");
+    (void)WriteMontage(*model, *seen[0], base, out + "/montage_seen.png");
   }
-  (void)WriteMontage(*model, *unseen[0], out + "/montage_unseen.png");
+  (void)WriteMontage(*model, *unseen[0], base, out + "/montage_unseen.png");
 
   const double total_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   const TrainingSummary& ts = (*model)->summary();
@@ -217,11 +228,12 @@ int RunExperiment(const std::vector<std::string>& args) {
       "Training: %d movies of subjects other than %s, %d frames -> %lld representatives (%lld no-head) at %lld "
       "location buckets in %.2f s.\n"
       "Seen test: %d held-out movies of the training subjects. Unseen test: %d movies of %s.\n"
+      "Tracking correlates and interpolates the %d representatives nearest by D.\n"
       "Success counts frames with a visible head; IoU (intersection over union) is the overlap.\n\n",
       preset, *seed, static_cast<int>(train.size()), absl::StrJoin(unseen_subjects, ", "), train_frames,
       static_cast<long long>(ts.representatives), static_cast<long long>(ts.negative_representatives),
       static_cast<long long>(ts.location_buckets), ts.train_seconds, static_cast<int>(seen.size()),
-      static_cast<int>(unseen.size()), absl::StrJoin(unseen_subjects, ", "));
+      static_cast<int>(unseen.size()), absl::StrJoin(unseen_subjects, ", "), base.max_candidates);
   md += "## Against the paper\n\n| test subjects | IoU >= 0.7 | IoU >= 0.6 | IoU >= 0.5 | paper, >= 70 % overlap | paper, >= 60 % overlap |\n|---|---|---|---|---|---|\n";
   std::string table;
   if (!seen.empty()) {
@@ -274,8 +286,10 @@ int RunExperiment(const std::vector<std::string>& args) {
   if (auto s = WriteFileAtomically(out + "/report.md", md); !s.ok()) return Fail("experiment", s);
 
   std::string json = "{\n";
-  absl::StrAppendFormat(&json, "  \"preset\": \"%s\", \"seed\": %d, \"train_frames\": %d, \"representatives\": %lld,\n",
-                        preset, *seed, train_frames, static_cast<long long>(ts.representatives));
+  absl::StrAppendFormat(&json,
+                        "  \"preset\": \"%s\", \"seed\": %d, \"train_frames\": %d, \"representatives\": %lld, "
+                        "\"candidates\": %d,\n",
+                        preset, *seed, train_frames, static_cast<long long>(ts.representatives), base.max_candidates);
   for (const Variant& v : variants) {
     std::string key = v.name;
     std::replace(key.begin(), key.end(), ' ', '_');

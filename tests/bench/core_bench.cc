@@ -302,6 +302,16 @@ void BM_TrackWithoutDropping(benchmark::State& state) {
 }
 BENCHMARK(BM_TrackWithoutDropping)->Unit(benchmark::kMicrosecond);
 
+// The same at 1,443 representatives with other numbers of candidates
+// (TrackerOptions::max_candidates, `headtrack track --candidates N`): the time side of the
+// trade-off whose accuracy side BENCHMARKS.md tabulates.
+void BM_TrackCandidates(benchmark::State& state) {
+  TrackerOptions o;
+  o.max_candidates = static_cast<int>(state.range(0));
+  TrackMovies(state, HeldOutSequences(64, 64), ModelWith(kPaperRepresentatives), o);
+}
+BENCHMARK(BM_TrackCandidates)->Arg(16)->Arg(24)->Arg(48)->Arg(96)->Arg(128)->ArgName("candidates")->Unit(benchmark::kMicrosecond);
+
 // End to end from larger inputs, reduced to the 64x64 working size (1,443 representatives).
 void BM_TrackInput(benchmark::State& state) {
   const int w = static_cast<int>(state.range(0)), h = static_cast<int>(state.range(1));
