@@ -49,7 +49,7 @@ grpc::ServerUnaryReactor* HeadTrackerService::Done(grpc::CallbackServerContext* 
 }
 
 grpc::ServerBidiReactor<v1::TrackRequest, v1::TrackResponse>* HeadTrackerService::Track(grpc::CallbackServerContext* context) {
-  return new TrackReactor(deps_.repository, deps_.metrics, deps_.drain, deps_.streams, context);
+  return new TrackReactor(deps_.repository, deps_.metrics, deps_.drain, deps_.streams, context, deps_.max_candidates);
 }
 
 grpc::ServerUnaryReactor* HeadTrackerService::TrackFrame(grpc::CallbackServerContext* context,
@@ -58,7 +58,7 @@ grpc::ServerUnaryReactor* HeadTrackerService::TrackFrame(grpc::CallbackServerCon
   if (deps_.drain->draining()) return Done(context, RpcMethod::kTrackFrame, kDraining);
   if (deps_.metrics != nullptr) deps_.metrics->AddReceivedBytes(static_cast<int64_t>(request->ByteSizeLong()));
   // Inline like a stream's frame: tens of microseconds, nothing that blocks.
-  TrackSession session(deps_.repository, deps_.metrics);
+  TrackSession session(deps_.repository, deps_.metrics, deps_.max_candidates);
   if (absl::Status s = session.Configure(request->config()); !s.ok()) {
     return Done(context, RpcMethod::kTrackFrame, ToGrpcStatus(s));
   }

@@ -10,6 +10,7 @@
 
 #include <cstdint>
 
+#include "core/tracker.h"
 #include "proto/headtrack.grpc.pb.h"
 #include "server/background_loader.h"
 #include "server/drain_registry.h"
@@ -32,6 +33,8 @@ struct ServiceDeps {
   StreamLimiter* streams = nullptr;
   // The same for open Train streams.
   StreamLimiter* train_streams = nullptr;
+  // TrackerOptions::max_candidates of every Track stream and TrackFrame call.
+  int max_candidates = TrackerOptions{}.max_candidates;
 };
 
 class HeadTrackerService final : public v1::HeadTracker::CallbackService {

@@ -38,6 +38,8 @@ flags:
   --write-stall-timeout-s S     cancel a Track stream whose client has not read a response for S
                                 seconds, freeing its slot (default 60; 0: never)
   --stream-window-bytes N       inbound flow-control window per stream (default 262144; 0: grow freely)
+  --candidates N                representatives each frame correlates and interpolates (1..256,
+                                default 96); fewer serve more frames/s, less accurately
   --embedded-preset P           simulator preset of the built-in default model: paper (default,
                                 subjects s01-s06, a few seconds) or quick (under a second)
 
@@ -65,7 +67,7 @@ int main(int argc, char** argv) {
       "max-message-bytes", "drain-timeout-s", "max-connection-age-ms", "max-versions", "training-threads",
       "embedded-preset",   "max-streams",     "max-train-streams", "tls-cert",              "tls-key",      "tls-client-ca",
       "admin-token-file",  "track-token-file", "health-address",
-      "stream-window-bytes", "write-stall-timeout-s"};
+      "stream-window-bytes", "write-stall-timeout-s", "candidates"};
   std::map<std::string, std::string> flags;
   for (int i = 1; i < argc; ++i) {
     std::string arg = argv[i];
@@ -127,7 +129,8 @@ int main(int argc, char** argv) {
                                                  {"training-threads", &options.training_threads},
                                                  {"max-streams", &options.max_streams},
                                                  {"max-train-streams", &options.max_train_streams},
-                                                 {"stream-window-bytes", &options.stream_window_bytes}}) {
+                                                 {"stream-window-bytes", &options.stream_window_bytes},
+                                                 {"candidates", &options.max_candidates}}) {
     if (!get_int(name, field)) return UsageError(absl::StrCat("--", name, " needs an integer"));
   }
 

@@ -74,6 +74,9 @@ absl::Status ServerOptions::Validate() const {
   if (training_threads < 1) return absl::InvalidArgumentError("--training-threads must be >= 1");
   if (max_upload_bytes < 1) return absl::InvalidArgumentError("max_upload_bytes must be positive");
   if (max_streams < 0) return absl::InvalidArgumentError("--max-streams must be >= 0");
+  if (max_candidates < 1 || max_candidates > 256) {
+    return absl::InvalidArgumentError(absl::StrCat("--candidates must be in 1..256, got ", max_candidates));
+  }
   if (max_train_streams < 0) return absl::InvalidArgumentError("--max-train-streams must be >= 0");
   if (!(write_stall_timeout_s >= 0) || write_stall_timeout_s > 1e6) {
     return absl::InvalidArgumentError("--write-stall-timeout-s must be between 0 and 1e6");
@@ -134,6 +137,7 @@ absl::StatusOr<std::unique_ptr<HeadtrackServer>> HeadtrackServer::Start(ServerOp
   deps.loader = s->loader_.get();
   deps.max_upload_bytes = options.max_upload_bytes;
   deps.streams = s->streams_.get();
+  deps.max_candidates = options.max_candidates;
   deps.train_streams = s->train_streams_.get();
   s->service_ = std::make_unique<HeadTrackerService>(deps);
   s->bench_ = std::make_unique<BenchService>(s->metrics_.get());

@@ -18,6 +18,7 @@
 
 #include "absl/status/status.h"
 #include "absl/status/statusor.h"
+#include "core/tracker.h"
 #include "absl/synchronization/mutex.h"
 #include "absl/synchronization/notification.h"
 
@@ -66,6 +67,9 @@ struct ServerOptions {
   int64_t max_upload_bytes = int64_t{1} << 30;
   // Open Track streams; the next one ends at once with RESOURCE_EXHAUSTED. 0 means no limit.
   int max_streams = 0;
+  // Representatives each frame correlates and interpolates (TrackerOptions::max_candidates,
+  // 1..256): fewer serve more frames per second, less accurately (BENCHMARKS.md).
+  int max_candidates = TrackerOptions{}.max_candidates;
   // Open Train streams (each may buffer up to max_upload_bytes); the next one ends at once with
   // RESOURCE_EXHAUSTED. 0 means no limit. The default covers the running job, the full training
   // queue and a few uploads in progress.

@@ -8,8 +8,12 @@
 namespace headtrack::server {
 
 TrackReactor::TrackReactor(const ModelRepository* repository, Metrics* metrics, DrainRegistry* drain,
-                           StreamLimiter* streams, grpc::CallbackServerContext* context)
-    : metrics_(metrics), drain_(drain), streams_(streams), context_(context), session_(repository, metrics) {
+                           StreamLimiter* streams, grpc::CallbackServerContext* context, int max_candidates)
+    : metrics_(metrics),
+      drain_(drain),
+      streams_(streams),
+      context_(context),
+      session_(repository, metrics, max_candidates) {
   if (metrics_ != nullptr) metrics_->StreamStarted();
   if (streams_ != nullptr) {
     holds_slot_ = streams_->TryAcquire();

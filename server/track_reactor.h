@@ -33,9 +33,10 @@ class TrackReactor : public OrderedBidiReactor<v1::TrackRequest, v1::TrackRespon
   static constexpr size_t kMaxQueuedResponses = 4;
 
   // `streams` may be null (no limit); a stream over its limit finishes with RESOURCE_EXHAUSTED.
-  // `context` (may be null in tests) is cancelled by EndIfStalled().
+  // `context` (may be null in tests) is cancelled by EndIfStalled(). `max_candidates`: the
+  // session's (TrackSession).
   TrackReactor(const ModelRepository* repository, Metrics* metrics, DrainRegistry* drain, StreamLimiter* streams,
-               grpc::CallbackServerContext* context = nullptr);
+               grpc::CallbackServerContext* context = nullptr, int max_candidates = TrackerOptions{}.max_candidates);
 
   void OnReadDone(bool ok) override;
   void OnWriteDone(bool ok) override;

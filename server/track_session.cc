@@ -29,8 +29,8 @@ v1::TrackStatus ToProto(TrackStatus s) {
 
 }  // namespace
 
-TrackSession::TrackSession(const ModelRepository* repository, Metrics* metrics)
-    : repository_(repository), metrics_(metrics) {}
+TrackSession::TrackSession(const ModelRepository* repository, Metrics* metrics, int max_candidates)
+    : repository_(repository), metrics_(metrics), max_candidates_(max_candidates) {}
 
 absl::Status TrackSession::Configure(const v1::StreamConfig& config) {
   tracker_.reset();
@@ -75,6 +75,7 @@ v1::TrackResponse TrackSession::Process(const v1::Frame& frame, const v1::Window
   if (tracker_ == nullptr || tracker_->model_ptr() != served->model) {
     TrackerOptions options;
     options.smoothing = config_->smoothing();
+    options.max_candidates = max_candidates_;
     // An open stream between frames keeps only its temporal state (see the memory bound in
     // BENCHMARKS.md); the buffers of a frame are reused from the allocator by the next one.
     options.release_buffers = true;

@@ -20,8 +20,10 @@ namespace headtrack::server {
 
 class TrackSession {
  public:
-  // `repository` must outlive the session; `metrics` may be null.
-  TrackSession(const ModelRepository* repository, Metrics* metrics);
+  // `repository` must outlive the session; `metrics` may be null. Frames are tracked with the
+  // default TrackerOptions but for `max_candidates` (1..256) and what the StreamConfig sets.
+  TrackSession(const ModelRepository* repository, Metrics* metrics,
+               int max_candidates = TrackerOptions{}.max_candidates);
 
   // Applies a configuration to the frames that follow, dropping the tracker's temporal state. On
   // InvalidArgument the session keeps no configuration: frames fail until a valid one arrives.
@@ -35,6 +37,7 @@ class TrackSession {
 
   const ModelRepository* const repository_;
   Metrics* const metrics_;
+  const int max_candidates_;
   std::optional<v1::StreamConfig> config_;
   absl::Status config_error_ = absl::FailedPreconditionError("the stream has not sent a StreamConfig");
   Intrinsics intrinsics_;

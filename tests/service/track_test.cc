@@ -117,6 +117,39 @@ TEST(TrackServiceTest, ModelTrainedThroughTheRpcTracksAStreamExactlyLikeLocalTra
   }
 }
 
+TEST(TrackServiceTest, AServerWithFewerCandidatesTracksExactlyLikeLocalTrackingWithAsFew) {
+  ScratchDir dir;
+  server::ServerOptions options = TestServerOptions(dir.Sub("repo"));
+  options.max_candidates = 2;
+  auto server = StartTestServer(options);
+  ASSERT_TRUE(server.ok()) << server.status();
+  ASSERT_TRUE((*server)->repository().Publish("m", QuickModel()).ok());
+  auto c = client::Client::Create((*server)->grpc_address());
+  ASSERT_TRUE(c.ok());
+  const LabelledSequence& seq = QuickSequences()[0];
+  TrackerOptions two;
+  two.max_candidates = 2;
+  auto local = TrackSequence(QuickModel(), seq, two);
+  ASSERT_TRUE(local.ok());
+  ExpectSameAsLocal(TrackAll(**c, seq, "m"), *local);
+  // And the default number tracks otherwise, so the comparison above tells the two apart.
+  auto local_default = TrackSequence(QuickModel(), seq, TrackerOptions{});
+  ASSERT_TRUE(local_default.ok());
+  bool differs = false;
+  for (size_t i = 0; i < local->size(); ++i) {
+    differs = differs || (*local)[i].status != (*local_default)[i].status ||
+              std::abs((*local)[i].window.x0 - (*local_default)[i].window.x0) > 1e-6 ||
+              std::abs((*local)[i].window.y1 - (*local_default)[i].window.y1) > 1e-6;
+  }
+  EXPECT_TRUE(differs);
+
+  options.max_candidates = 0;
+  auto refused = StartTestServer(options);
+  ASSERT_FALSE(refused.ok());
+  EXPECT_NE(refused.status().message().find("--candidates must be in 1..256, got 0"), std::string::npos)
+      << refused.status();
+}
+
 TEST(TrackServiceTest, TrainingFromTheDataRootPublishesTheNextVersion) {
   ScratchDir dir;
   const LabelledSequence& seq = QuickSequences()[1];
