@@ -39,7 +39,7 @@ flags:
                                 seconds, freeing its slot (default 60; 0: never)
   --stream-window-bytes N       inbound flow-control window per stream (default 262144; 0: grow freely)
   --candidates N                representatives each frame correlates and interpolates (1..256,
-                                default 96); fewer serve more frames/s, less accurately
+                                default 48; local tracking uses 96); fewer serve more frames/s, less accurately
   --embedded-preset P           simulator preset of the built-in default model: paper (default,
                                 subjects s01-s06, a few seconds) or quick (under a second)
 

@@ -68,8 +68,12 @@ struct ServerOptions {
   // Open Track streams; the next one ends at once with RESOURCE_EXHAUSTED. 0 means no limit.
   int max_streams = 0;
   // Representatives each frame correlates and interpolates (TrackerOptions::max_candidates,
-  // 1..256): fewer serve more frames per second, less accurately (BENCHMARKS.md).
-  int max_candidates = TrackerOptions{}.max_candidates;
+  // 1..256): fewer serve more frames per second, less accurately. (Choice: 48, half of local
+  // tracking's 96. With the client on the same 2 cores, 4 unpaced streams got 8,151 to 8,359
+  // frames/s from 48 and 6,487 to 6,750 from 96; at 200 streams x 30 fps, 96 barely kept up, with
+  // p99 93 ms and 69.8 KB per stream, against 7.2 ms and 37.2 KB for 48 in the same run. 96 gains
+  // about a point of success at IoU >= 0.7: README, "The number of candidates".)
+  int max_candidates = 48;
   // Open Train streams (each may buffer up to max_upload_bytes); the next one ends at once with
   // RESOURCE_EXHAUSTED. 0 means no limit. The default covers the running job, the full training
   // queue and a few uploads in progress.

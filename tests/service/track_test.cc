@@ -21,6 +21,13 @@ namespace {
 
 constexpr auto kTimeout = std::chrono::seconds(30);
 
+// What a server started with default options tracks with.
+TrackerOptions ServerDefaults() {
+  TrackerOptions o;
+  o.max_candidates = server::ServerOptions{}.max_candidates;
+  return o;
+}
+
 // Sends every frame of `seq` on one stream and returns the responses in arrival order.
 std::vector<v1::TrackResponse> TrackAll(client::Client& c, const LabelledSequence& seq, const std::string& model,
                                         int frames = -1) {
@@ -107,7 +114,7 @@ TEST(TrackServiceTest, ModelTrainedThroughTheRpcTracksAStreamExactlyLikeLocalTra
   auto published = Model::Load(dir.Sub("repo/trained/1/model.htm"));
   ASSERT_TRUE(published.ok()) << published.status();
   const LabelledSequence& seq = QuickSequences()[0];
-  auto local = TrackSequence(*published, seq, TrackerOptions{});
+  auto local = TrackSequence(*published, seq, ServerDefaults());
   ASSERT_TRUE(local.ok());
   const std::vector<v1::TrackResponse> remote = TrackAll(**c, seq, "trained");
   ExpectSameAsLocal(remote, *local);
@@ -132,8 +139,8 @@ TEST(TrackServiceTest, AServerWithFewerCandidatesTracksExactlyLikeLocalTrackingW
   auto local = TrackSequence(QuickModel(), seq, two);
   ASSERT_TRUE(local.ok());
   ExpectSameAsLocal(TrackAll(**c, seq, "m"), *local);
-  // And the default number tracks otherwise, so the comparison above tells the two apart.
-  auto local_default = TrackSequence(QuickModel(), seq, TrackerOptions{});
+  // And the server's default number tracks otherwise, so the comparison above tells the two apart.
+  auto local_default = TrackSequence(QuickModel(), seq, ServerDefaults());
   ASSERT_TRUE(local_default.ok());
   bool differs = false;
   for (size_t i = 0; i < local->size(); ++i) {
@@ -264,7 +271,7 @@ TEST(TrackServiceTest, SixteenConcurrentStreamsAreEachAnsweredCompletelyAndInOrd
   auto c = client::Client::Create((*server)->grpc_address());
   ASSERT_TRUE(c.ok());
   const LabelledSequence& seq = QuickSequences()[2];
-  auto local = TrackSequence(QuickModel(), seq, TrackerOptions{});
+  auto local = TrackSequence(QuickModel(), seq, ServerDefaults());
   ASSERT_TRUE(local.ok());
   constexpr int kStreams = 16;
   std::vector<std::vector<v1::TrackResponse>> results(kStreams);
