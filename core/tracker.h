@@ -92,8 +92,13 @@ struct TrackerOptions {
   // acquisition checks below, 0.4 against 0.3 on seeds 1 to 7: success at IoU >= 0.7 seen 79.5 ->
   // 80.1 %, unseen 83.0 -> 83.7 %, at IoU >= 0.5 seen 88.0 -> 88.9 %, unseen 87.1 -> 88.1 %, no
   // seed lower on any of them; no-head frames given a window 2.7 -> 2.9 % (one frame of seed 7);
-  // 0.45 gave 3.3 %.)
-  double acquire_correlation = 0.4;
+  // 0.45 gave 3.3 %. With 96 candidates, the best C of clutter is lower too: 0.36 against 0.4
+  // gave seed 7's seen no-head frames a window on 2.5 % instead of 6.2 % (a round plant at the
+  // person's depth, C 0.36 to 0.39) and seed 11's on 5.0 instead of 6.2 %; means over seeds 1 to 7
+  // at IoU >= 0.7 81.1 -> 81.0 % seen, 86.7 -> 86.6 % unseen, 67.1 -> 66.9 % on the head scan;
+  // seeds 8 to 12 unchanged but for the scan, 58.6 -> 58.5 %. 0.38 left seed 7 at 5.0 % and seed
+  // 11 at 6.2 %.)
+  double acquire_correlation = 0.36;
   // A "no head" representative nearer than no_head_margin times the best head representative's D
   // (both without the window term) reports the head lost. One nearer than no_head_doubt_margin
   // times it, but not that near, casts doubt: the frame must then pass what starting a track
