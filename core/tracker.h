@@ -97,7 +97,8 @@ struct TrackerOptions {
   // person's depth, C 0.36 to 0.39) and seed 11's on 5.0 instead of 6.2 %; means over seeds 1 to 7
   // at IoU >= 0.7 81.1 -> 81.0 % seen, 86.7 -> 86.6 % unseen, 67.1 -> 66.9 % on the head scan;
   // seeds 8 to 12 unchanged but for the scan, 58.6 -> 58.5 %. 0.38 left seed 7 at 5.0 % and seed
-  // 11 at 6.2 %.)
+  // 11 at 6.2 %. Seed 11 is one of the seeds 8 to 12 kept out of choosing defaults, and was looked
+  // at here.)
   double acquire_correlation = 0.36;
   // A "no head" representative nearer than no_head_margin times the best head representative's D
   // (both without the window term) reports the head lost. One nearer than no_head_doubt_margin
