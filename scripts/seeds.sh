@@ -3,7 +3,8 @@
 # seed, with their mean: a single seed's movies can be kinder or harder than most.
 # Usage: scripts/seeds.sh [FIRST [LAST]]   (default seeds 1 to 7)
 # Environment: OUT_DIR (default out/seeds), HEADTRACK (default build/bin/headtrack), THREADS
-# (default 2), CANDIDATES (default: the tracker's, `headtrack experiment --candidates`). Each seed's report stays in OUT_DIR/seedN/. Needs a build (scripts/build.sh).
+# (default 2), CANDIDATES (default: the tracker's; `headtrack experiment --candidates`). Each
+# seed's report stays in OUT_DIR/seedN/. Needs a build (scripts/build.sh).
 set -euo pipefail
 
 root=$(cd "$(dirname "$0")/.." && pwd)
