@@ -74,7 +74,9 @@ absl::Status ServerOptions::Validate() const {
   if (training_threads < 1) return absl::InvalidArgumentError("--training-threads must be >= 1");
   if (max_upload_bytes < 1) return absl::InvalidArgumentError("max_upload_bytes must be positive");
   if (max_streams < 0) return absl::InvalidArgumentError("--max-streams must be >= 0");
-  if (max_candidates < 1 || max_candidates > 256) {
+  TrackerOptions tracker;
+  tracker.max_candidates = max_candidates;
+  if (!tracker.Validate().ok()) {
     return absl::InvalidArgumentError(absl::StrCat("--candidates must be in 1..256, got ", max_candidates));
   }
   if (max_train_streams < 0) return absl::InvalidArgumentError("--max-train-streams must be >= 0");
