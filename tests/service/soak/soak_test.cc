@@ -5,6 +5,11 @@
 // is called, and a training run publishes a version. Afterwards: no error beyond the injected
 // ones, the server's frame count balances the clients', no stream is left open, and the server's
 // resident memory is stable (start and end figures are printed).
+//
+// The memory baseline is taken once the server holds everything it keeps for good: the training
+// run is done and the repository has published enough versions to fill the server's limit of
+// three. Taken earlier, the baseline would miss two resident models and the trainer's buffers,
+// and the check would measure the schedule rather than a leak.
 #include <grpcpp/grpcpp.h>
 
 #include <atomic>
@@ -156,21 +161,26 @@ TEST(SoakTest, ManyStreamsWithDisconnectsReloadsAndTrainingStayErrorFreeBalanced
   std::vector<std::thread> clients;
   for (int i = 0; i < kClients; ++i) clients.emplace_back(RunClient, i, d->grpc_address, std::cref(stop), &counts);
 
-  // The operator's side: publish a version into the repository every 10 s (the server hot-reloads
-  // it and unloads the oldest beyond 3), call LoadModel, and train once a third of the way in.
+  // The operator's side: publish a version into the repository 12 times over the run (every 10 s
+  // of the full two minutes; the server hot-reloads each and unloads the oldest beyond 3), call
+  // LoadModel after each, and train a tenth of the way in.
   const auto start = std::chrono::steady_clock::now();
   const auto deadline = start + std::chrono::seconds(seconds);
+  const auto publish_every = std::chrono::milliseconds(seconds * 1000 / 12);
   int64_t rss_start_kb = -1, rss_peak_kb = 0, published = 0, loads = 0;
   bool trained = false;
   auto model_bytes = ReadFileToString(JoinPath(repo, "m/1/model.htm"));
   ASSERT_TRUE(model_bytes.ok());
   int64_t next_version = 2;
-  auto next_publish = start + std::chrono::seconds(10);
+  auto next_publish = start + publish_every;
   while (std::chrono::steady_clock::now() < deadline) {
     const auto now = std::chrono::steady_clock::now();
-    if (rss_start_kb < 0 && now - start >= std::chrono::seconds(seconds) / 5) rss_start_kb = ProcStatusKb(pid, "VmRSS");
+    // Steady state: the trained version and two published ones fill the limit of three.
+    if (rss_start_kb < 0 && trained && published >= 2 && now - start >= std::chrono::seconds(seconds) / 5) {
+      rss_start_kb = ProcStatusKb(pid, "VmRSS");
+    }
     rss_peak_kb = std::max(rss_peak_kb, ProcStatusKb(pid, "VmRSS"));
-    if (!trained && now - start >= std::chrono::seconds(seconds) / 3) {
+    if (!trained && now - start >= std::chrono::seconds(seconds) / 10) {
       v1::TrainConfig config;
       config.set_model_name("m");
       for (const LabelledSequence& s : QuickSequences()) config.add_data_root_sequences(s.name);
@@ -196,7 +206,7 @@ TEST(SoakTest, ManyStreamsWithDisconnectsReloadsAndTrainingStayErrorFreeBalanced
       } else {
         counts.Error(absl::StrCat("LoadModel failed: ", loaded.status().ToString()));
       }
-      next_publish += std::chrono::seconds(10);
+      next_publish += publish_every;
     }
     // The operator's schedule ticks twice a second (the soak's own clock, not a synchronization).
     stop.WaitForNotificationWithTimeout(absl::Milliseconds(500));
@@ -239,13 +249,13 @@ TEST(SoakTest, ManyStreamsWithDisconnectsReloadsAndTrainingStayErrorFreeBalanced
   }
   EXPECT_EQ(counts.errors.load(), 0);
   EXPECT_TRUE(trained);
-  EXPECT_GE(published, seconds / 10 - 1);
+  EXPECT_GE(published, 8);  // 11 are due; the half-second tick can let a short run fall behind
   EXPECT_GT(counts.cancelled_in_flight.load() + counts.dropped_connection.load() + counts.cancelled_idle.load(), 0);
   // Balance: the server answered every frame a client saw answered, and at most the in-doubt ones more.
   EXPECT_GE(served, static_cast<double>(counts.answered.load()));
   EXPECT_LE(served, static_cast<double>(counts.answered.load() + counts.in_doubt.load()));
   // Memory: flat after warm-up (well under one leaked stream buffer per session).
-  ASSERT_GT(rss_start_kb, 0);
+  ASSERT_GT(rss_start_kb, 0) << "the server never reached its steady state (training done, two versions published)";
   EXPECT_LT(rss_end_kb, rss_start_kb + 32 * 1024) << "server RSS grew from " << rss_start_kb << " to " << rss_end_kb
                                                    << " kB";
 }
