@@ -3,7 +3,6 @@
 #include <grpcpp/support/client_interceptor.h>
 
 #include <algorithm>
-#include <chrono>
 #include <memory>
 #include <optional>
 #include <set>
@@ -14,6 +13,8 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_split.h"
 #include "absl/strings/string_view.h"
+#include "absl/time/clock.h"
+#include "absl/time/time.h"
 #include "client/sequence_files.h"
 #include "client/status_util.h"
 
@@ -162,7 +163,7 @@ std::shared_ptr<grpc::Channel> Client::NextChannel() {
 }
 
 void Client::SetDeadline(grpc::ClientContext* context) const {
-  context->set_deadline(std::chrono::system_clock::now() + absl::ToChronoMilliseconds(options_.rpc_timeout));
+  context->set_deadline(absl::ToChronoTime(absl::Now() + options_.rpc_timeout));
 }
 
 absl::StatusOr<std::unique_ptr<TrackStream>> Client::OpenTrackStream(const v1::StreamConfig& config) {

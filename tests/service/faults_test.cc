@@ -2,8 +2,12 @@
 // publisher can leave, corrupt model files, clients that vanish or stop reading, the stream limit
 // and client deadlines. The kill tests run headtrackd as a child process on a repository on disk.
 #include <grpcpp/grpcpp.h>
+#include <arpa/inet.h>
+#include <netinet/in.h>
 #include <signal.h>
+#include <sys/socket.h>
 #include <sys/time.h>
+#include <unistd.h>
 
 #include <array>
 #include <atomic>
@@ -32,6 +36,36 @@ namespace {
 constexpr auto kTimeout = std::chrono::seconds(60);
 
 std::string CodeName(int code) { return absl::StatusCodeToString(static_cast<absl::StatusCode>(code)); }
+
+// A TCP socket on 127.0.0.1, port 0, that listens and is never served: the kernel completes
+// connections to it, and no byte ever comes back.
+class SilentListener {
+ public:
+  SilentListener() {
+    fd_ = ::socket(AF_INET, SOCK_STREAM, 0);
+    if (fd_ < 0) return;
+    sockaddr_in addr{};
+    addr.sin_family = AF_INET;
+    addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+    socklen_t len = sizeof(addr);
+    if (::bind(fd_, reinterpret_cast<sockaddr*>(&addr), len) != 0 || ::listen(fd_, 16) != 0 ||
+        ::getsockname(fd_, reinterpret_cast<sockaddr*>(&addr), &len) != 0) {
+      ::close(fd_);
+      fd_ = -1;
+      return;
+    }
+    port_ = ntohs(addr.sin_port);
+  }
+  ~SilentListener() {
+    if (fd_ >= 0) ::close(fd_);
+  }
+  bool ok() const { return fd_ >= 0; }
+  std::string address() const { return absl::StrCat("127.0.0.1:", port_); }
+
+ private:
+  int fd_ = -1;
+  int port_ = 0;
+};
 
 // A repository holding model "m" version 1, and a data root with the quick sequences.
 struct Disk {
@@ -567,16 +601,21 @@ TEST(FaultsTest, ClientDeadlinesAreHonouredAndAnExpiredTrainingPublishesNothing)
   options.data_root = disk.data;
   auto server = StartTestServer(options);
   ASSERT_TRUE(server.ok());
-  // A unary call whose deadline cannot be met.
+  // A unary call to a server that never answers: a listening socket that nobody serves, so the
+  // connection never gets past its handshake. (A deadline of a microsecond against the real server
+  // does not do: gRPC rounds deadlines up to whole milliseconds, and a frame is answered in less.)
+  SilentListener silent;
+  ASSERT_TRUE(silent.ok()) << "cannot listen on 127.0.0.1";
   client::ClientOptions hurried;
-  hurried.rpc_timeout = absl::Microseconds(1);
-  auto c = client::Client::Create((*server)->grpc_address(), hurried);
+  hurried.rpc_timeout = absl::Milliseconds(100);
+  auto c = client::Client::Create(silent.address(), hurried);
   ASSERT_TRUE(c.ok());
   const LabelledSequence& seq = QuickSequences()[0];
   v1::TrackFrameRequest request;
   *request.mutable_config() = ConfigFor(seq, "m");
   *request.mutable_frame() = FrameOf(seq, 10);
   EXPECT_EQ((*c)->TrackFrame(request).status().code(), absl::StatusCode::kDeadlineExceeded);
+  EXPECT_EQ((*c)->ListModels().status().code(), absl::StatusCode::kDeadlineExceeded);
 
   // A training whose deadline passes while the server loads the sequences.
   auto stub =
