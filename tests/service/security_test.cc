@@ -80,11 +80,27 @@ absl::Status MakeLeaf(const std::string& dir, const std::string& name, const std
                   "-days", "2", "-out", dir + "/" + name + ".crt"});
 }
 
+// The directory the certificates (private keys among them) are written to: made on first use,
+// and removed by the environment below once every test of the binary has run.
+ScratchDir*& CertificateDir() {
+  static ScratchDir* dir = nullptr;
+  return dir;
+}
+
+class CertificateCleanup : public ::testing::Environment {
+ public:
+  void TearDown() override {
+    delete CertificateDir();
+    CertificateDir() = nullptr;
+  }
+};
+::testing::Environment* const kCertificateCleanup = ::testing::AddGlobalTestEnvironment(new CertificateCleanup);
+
 const Pki& Certificates() {
   static const Pki* const kPki = [] {
     auto* p = new Pki();
-    static ScratchDir* const scratch = new ScratchDir();  // outlives every test
-    p->dir = scratch->path();
+    CertificateDir() = new ScratchDir();
+    p->dir = CertificateDir()->path();
     if (!OnPath("openssl")) {
       p->error = "openssl is not installed; run scripts/install-deps.sh";
       return p;
