@@ -11,14 +11,18 @@
 //   streams=.. expected=.. answered_once=.. duplicates=.. missing=.. frame_errors=.. reconnects=..
 // Exit 0 only when every frame was answered exactly once without an error (a frame the library
 // could not deliver comes back as a local UNAVAILABLE error and counts under frame_errors).
-#include <atomic>
+#include <pthread.h>
+
 #include <chrono>
-#include <csignal>
 #include <cmath>
+#include <condition_variable>
+#include <csignal>
 #include <cstdio>
 #include <cstdlib>
+#include <functional>
 #include <map>
 #include <memory>
+#include <mutex>
 #include <string>
 #include <thread>
 #include <vector>
@@ -52,11 +56,24 @@ struct Result {
   std::string why;
 };
 
-std::atomic<int64_t> g_answered{0};
-std::atomic<int64_t> g_paused{0};     // streams waiting at --pause-after, or that ended before it
-volatile std::sig_atomic_t g_resume = 0;  // set by SIGUSR1
+// What the streams tell the marker thread, and the pause's release; every change is notified.
+struct Progress {
+  std::mutex mu;
+  std::condition_variable changed;
+  int64_t answered = 0;
+  int64_t paused = 0;    // streams waiting at --pause-after, or that ended before it
+  bool resumed = false;  // SIGUSR1 has come
+  bool done = false;     // every stream has ended
+};
+Progress g_progress;
 
-void OnResume(int) { g_resume = 1; }
+void Update(const std::function<void(Progress&)>& change) {
+  {
+    std::lock_guard<std::mutex> lock(g_progress.mu);
+    change(g_progress);
+  }
+  g_progress.changed.notify_all();
+}
 
 Result RunStream(headtrack::client::Client* client, int64_t frames, int64_t interval_ms, int64_t pause_after) {
   Result result;
@@ -65,7 +82,7 @@ Result RunStream(headtrack::client::Client* client, int64_t frames, int64_t inte
     result.failed = true;
     result.why = stream.status().ToString();
     result.missing = frames;
-    g_paused.fetch_add(1);
+    Update([](Progress& p) { ++p.paused; });
     return result;
   }
   std::vector<int> answers(frames, 0);
@@ -73,9 +90,10 @@ Result RunStream(headtrack::client::Client* client, int64_t frames, int64_t inte
     bool counted = false;
     for (int64_t id = 0; id < frames; ++id) {
       if (id == pause_after) {
-        g_paused.fetch_add(1);
+        Update([](Progress& p) { ++p.paused; });
         counted = true;
-        while (g_resume == 0) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+        std::unique_lock<std::mutex> lock(g_progress.mu);
+        g_progress.changed.wait(lock, [] { return g_progress.resumed; });
       }
       headtrack::v1::Frame frame;
       frame.set_frame_id(id);
@@ -87,7 +105,7 @@ Result RunStream(headtrack::client::Client* client, int64_t frames, int64_t inte
       }
       if (interval_ms > 0) std::this_thread::sleep_for(std::chrono::milliseconds(interval_ms));
     }
-    if (pause_after >= 0 && !counted) g_paused.fetch_add(1);  // ended (or failed) before the pause
+    if (pause_after >= 0 && !counted) Update([](Progress& p) { ++p.paused; });  // ended (or failed) before the pause
     if (absl::Status s = (*stream)->Close(); !s.ok() && result.why.empty()) result.why = "close: " + s.ToString();
   });
   while (true) {
@@ -100,7 +118,7 @@ Result RunStream(headtrack::client::Client* client, int64_t frames, int64_t inte
     }
     if (++answers[id] > 1) ++result.duplicates;
     if (response->has_error()) ++result.frame_errors;
-    g_answered.fetch_add(1);
+    Update([](Progress& p) { ++p.answered; });
   }
   sender.join();
   result.reconnects = (*stream)->reconnects();
@@ -132,7 +150,16 @@ int main(int argc, char** argv) {
     flags[name] = std::strtoll(argv[i + 1], nullptr, 10);
   }
   const int64_t streams = flags["streams"], frames = flags["frames"], pause_after = flags["pause-after"];
-  std::signal(SIGUSR1, OnResume);
+  // SIGUSR1 is blocked in every thread (the client library's included, so this comes before it
+  // starts any) and taken by one that waits for it and then releases the paused streams.
+  sigset_t resume_signal;
+  sigemptyset(&resume_signal);
+  sigaddset(&resume_signal, SIGUSR1);
+  pthread_sigmask(SIG_BLOCK, &resume_signal, nullptr);
+  std::thread([resume_signal] {
+    int signal = 0;
+    if (sigwait(&resume_signal, &signal) == 0) Update([](Progress& p) { p.resumed = true; });
+  }).detach();
 
   headtrack::client::ClientOptions options;
   options.max_frames_in_flight = 4;
@@ -150,25 +177,25 @@ int main(int argc, char** argv) {
   for (int64_t i = 0; i < streams; ++i) {
     threads.emplace_back([&, i] { results[i] = RunStream(client->get(), frames, flags["interval-ms"], pause_after); });
   }
-  std::atomic<bool> done{false};
+  const int64_t mark_after = flags["mark-after"];
   std::thread marker([&] {
-    while ((flags["mark-after"] >= 0 || pause_after >= 0) && !done.load()) {
-      if (pause_after >= 0 && g_paused.load() == streams) {
-        std::printf("midway answered=%lld paused=%lld\n", static_cast<long long>(g_answered.load()),
-                    static_cast<long long>(streams));
-        std::fflush(stdout);
-        return;
-      }
-      if (pause_after < 0 && g_answered.load() >= flags["mark-after"]) {
-        std::printf("midway answered=%lld\n", static_cast<long long>(g_answered.load()));
-        std::fflush(stdout);
-        return;
-      }
-      std::this_thread::sleep_for(std::chrono::milliseconds(2));
+    if (mark_after < 0 && pause_after < 0) return;
+    std::unique_lock<std::mutex> lock(g_progress.mu);
+    const auto midway = [&] {
+      return pause_after >= 0 ? g_progress.paused == streams : g_progress.answered >= mark_after;
+    };
+    g_progress.changed.wait(lock, [&] { return g_progress.done || midway(); });
+    if (!midway()) return;
+    if (pause_after >= 0) {
+      std::printf("midway answered=%lld paused=%lld\n", static_cast<long long>(g_progress.answered),
+                  static_cast<long long>(streams));
+    } else {
+      std::printf("midway answered=%lld\n", static_cast<long long>(g_progress.answered));
     }
+    std::fflush(stdout);
   });
   for (std::thread& t : threads) t.join();
-  done = true;
+  Update([](Progress& p) { p.done = true; });
   marker.join();
 
   Result total;
