@@ -133,7 +133,9 @@ absl::Status ClusteringOptions::Validate() const {
   if (max_initial_k < 1) return absl::InvalidArgumentError("clustering max_initial_k must be >= 1");
   if (min_members < 1) return absl::InvalidArgumentError("clustering min_members must be >= 1");
   if (max_iterations < 1) return absl::InvalidArgumentError("clustering max_iterations must be >= 1");
-  if (threads < 0) return absl::InvalidArgumentError("clustering threads must be >= 0");
+  if (threads < 0 || threads > 256) {
+    return absl::InvalidArgumentError(absl::StrCat("clustering threads must be in 0..256, got ", threads));
+  }
   return absl::OkStatus();
 }
 

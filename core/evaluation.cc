@@ -5,6 +5,7 @@
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
+#include "core/status_macros.h"
 
 namespace headtrack {
 namespace {
@@ -43,6 +44,22 @@ std::string EdgeSplitText(const EvalSummary& s) {
       s.edge_frames, 100 * s.success_50_edge, 100 * s.success_70_edge, 100 * s.lost_rate_edge);
 }
 
+// A tracking result's window must be one a tracker can report: clipped to the picture (formats.md
+// section 2; 0.01 px of slack for the CSV's four decimals), or within 1e6 px without a picture
+// size. Scores of anything else would be silent garbage (a centre error of 1e300 px).
+absl::Status CheckResultWindow(const std::string& name, const TrackResult& r, int width, int height) {
+  constexpr double kSlackPx = 0.01, kFarPx = 1e6;
+  const Window& w = r.window;
+  const double lo = width > 0 ? -kSlackPx : -kFarPx;
+  const double hi_x = width > 0 ? width + kSlackPx : kFarPx, hi_y = height > 0 ? height + kSlackPx : kFarPx;
+  if (w.x0 <= w.x1 && w.y0 <= w.y1 && w.x0 >= lo && w.y0 >= lo && w.x1 <= hi_x && w.y1 <= hi_y) {
+    return absl::OkStatus();
+  }
+  return absl::InvalidArgumentError(absl::StrFormat(
+      "%s: frame %d: window (%g,%g)-(%g,%g) is not a window %s", name, r.frame, w.x0, w.y0, w.x1, w.y1,
+      width > 0 ? absl::StrFormat("clipped to the %dx%d picture", width, height) : std::string("within 1e6 px")));
+}
+
 }  // namespace
 
 absl::StatusOr<SequenceScores> ScoreSequence(const std::string& name, const std::vector<TrackResult>& results,
@@ -68,6 +85,7 @@ absl::StatusOr<SequenceScores> ScoreSequence(const std::string& name, const std:
                                                      " but the label is frame ", l.frame));
     }
     const bool tracking = r.status == TrackStatus::kTracking;
+    if (tracking) HT_RETURN_IF_ERROR(CheckResultWindow(name, r, width, height));
     if (!l.visible) {
       ++s.no_head_frames;
       s.false_windows += tracking;

@@ -58,7 +58,8 @@ struct EvalSummary {
 inline constexpr double kRecoveryIoU = 0.5;
 
 // `width` and `height`: the picture's size in the labels' pixels, for SequenceScores::at_edge;
-// 0 leaves it empty. InvalidArgument when only one of them is positive.
+// 0 leaves it empty. InvalidArgument when only one of them is positive, and when a tracking
+// result's window is not clipped to the picture (within 1e6 px without a size).
 absl::StatusOr<SequenceScores> ScoreSequence(const std::string& name, const std::vector<TrackResult>& results,
                                              const std::vector<FrameLabel>& labels, int width = 0, int height = 0);
 

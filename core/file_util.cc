@@ -77,7 +77,7 @@ absl::StatusOr<std::string> ReadFileToString(const std::string& path) {
 absl::Status WriteFileAtomically(const std::string& path, const std::string& contents) {
   const std::string tmp = absl::StrCat(path, ".tmp.", ::getpid());
   const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
-  if (fd < 0) return ErrnoStatus(errno, "cannot create", tmp);
+  if (fd < 0) return ErrnoStatus(errno, "cannot create", path);
   FdCloser closer(fd);
   size_t written = 0;
   while (written < contents.size()) {
@@ -86,14 +86,14 @@ absl::Status WriteFileAtomically(const std::string& path, const std::string& con
       if (errno == EINTR) continue;
       const int err = errno;
       ::unlink(tmp.c_str());
-      return ErrnoStatus(err, "cannot write", tmp);
+      return ErrnoStatus(err, "cannot write", path);
     }
     written += static_cast<size_t>(n);
   }
   if (::fsync(fd) != 0 || closer.Close() != 0) {
     const int err = errno;
     ::unlink(tmp.c_str());
-    return ErrnoStatus(err, "cannot flush", tmp);
+    return ErrnoStatus(err, "cannot flush", path);
   }
   if (::rename(tmp.c_str(), path.c_str()) != 0) {
     const int err = errno;

@@ -16,6 +16,7 @@ namespace headtrack {
 // Reads the whole file. InvalidArgument when `path` is a directory.
 absl::StatusOr<std::string> ReadFileToString(const std::string& path);
 // Writes to `path.tmp.<pid>`, fsyncs, then renames over `path`, so readers never see a partial file.
+// Errors name `path`, not the temporary file.
 absl::Status WriteFileAtomically(const std::string& path, const std::string& contents);
 // Creates a directory and its parents; OK if it already exists.
 absl::Status MakeDirs(const std::string& path);

@@ -29,6 +29,12 @@ absl::Status ReadWindow(ByteReader& r, Window* win) {
   return absl::OkStatus();
 }
 
+// Bounds far beyond any trained value, that a corrupt or crafted file still breaks: a patch depth
+// in metres, a head offset in window sizes, the head centre's depth behind the surface in metres.
+constexpr float kMaxDepthM = 1000.f;
+constexpr float kMaxHeadOffset = 100.f;
+constexpr float kMaxHeadDzM = 10.f;
+
 bool Finite(const Window& w) {
   return std::isfinite(w.x0) && std::isfinite(w.y0) && std::isfinite(w.x1) && std::isfinite(w.y1);
 }
@@ -54,6 +60,10 @@ absl::StatusOr<std::shared_ptr<const Model>> Model::Create(ModelConfig config, T
   }
   HT_RETURN_IF_ERROR(config.segmentation.Validate());
   HT_RETURN_IF_ERROR(config.distance.Validate());
+  if (!(std::abs(config.default_head_dz_m) <= kMaxHeadDzM)) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("default_head_dz_m must be within ", kMaxHeadDzM, " m, got ", config.default_head_dz_m));
+  }
   int positives = 0;
   for (size_t i = 0; i < reps.size(); ++i) {
     const Representative& r = reps[i];
@@ -68,6 +78,25 @@ absl::StatusOr<std::shared_ptr<const Model>> Model::Create(ModelConfig config, T
     if (!Finite(r.signature.window) || !std::isfinite(r.signature.mean_cm) ||
         !std::isfinite(r.signature.stddev_cm)) {
       return absl::InvalidArgumentError(absl::StrCat("representative ", i, " has a non-finite signature"));
+    }
+    for (const float d : p.depth_m) {
+      if (!(d >= 0 && d < kMaxDepthM)) {
+        return absl::InvalidArgumentError(
+            absl::StrCat("representative ", i, " has a patch depth outside [0, ", kMaxDepthM, ") m: ", d));
+      }
+    }
+    // The head offsets are fractions of the window (a head centre lies within about a window of
+    // it) and metres behind the surface; far larger values would put inf or NaN in results.
+    if (!(std::abs(r.head_du) <= kMaxHeadOffset && std::abs(r.head_dv) <= kMaxHeadOffset &&
+          std::abs(r.head_dz_m) <= kMaxHeadDzM)) {
+      return absl::InvalidArgumentError(absl::StrCat("representative ", i, " has a head offset (", r.head_du, ", ",
+                                                     r.head_dv, ", ", r.head_dz_m, " m) beyond ", kMaxHeadOffset,
+                                                     " windows or ", kMaxHeadDzM, " m"));
+    }
+    if (r.has_orientation &&
+        !(std::abs(r.orientation.yaw_deg) <= 360 && std::abs(r.orientation.pitch_deg) <= 360 &&
+          std::abs(r.orientation.roll_deg) <= 360)) {
+      return absl::InvalidArgumentError(absl::StrCat("representative ", i, " has an orientation angle beyond 360 degrees"));
     }
     positives += !r.negative;
   }

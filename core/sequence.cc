@@ -29,6 +29,10 @@ constexpr char kResultsHeader[] =
     "frame,status,x0,y0,x1,y1,head_x_m,head_y_m,head_z_m,yaw_deg,pitch_deg,roll_deg,confidence";
 // How far (pixels) a stored window may poke outside the picture: covers the rounding of %.4f.
 constexpr double kWindowSlackPx = 1e-3;
+// Bounds on head positions and angles, in labels and results. Finite is not enough: a coordinate of
+// 1e300 m turns into inf in a model's float offsets and in results. No depth camera sees a head
+// 1 km away, and no angle needs more than a turn.
+constexpr double kMaxHeadM = 1000, kMaxAngleDeg = 360;
 
 // ---------------------------------------------------------------------------------------------------
 // CSV
@@ -119,9 +123,9 @@ class CsvRow {
     HT_ASSIGN_OR_RETURN(const bool none, GroupEmpty(first, 3));
     if (none) return std::optional<Point3>();
     Point3 p;
-    HT_ASSIGN_OR_RETURN(p.x_m, Number(first));
-    HT_ASSIGN_OR_RETURN(p.y_m, Number(first + 1));
-    HT_ASSIGN_OR_RETURN(p.z_m, Number(first + 2));
+    HT_ASSIGN_OR_RETURN(p.x_m, Bounded(first, kMaxHeadM, "m"));
+    HT_ASSIGN_OR_RETURN(p.y_m, Bounded(first + 1, kMaxHeadM, "m"));
+    HT_ASSIGN_OR_RETURN(p.z_m, Bounded(first + 2, kMaxHeadM, "m"));
     return std::optional<Point3>(p);
   }
 
@@ -129,10 +133,20 @@ class CsvRow {
     HT_ASSIGN_OR_RETURN(const bool none, GroupEmpty(first, 3));
     if (none) return std::optional<Orientation>();
     Orientation o;
-    HT_ASSIGN_OR_RETURN(o.yaw_deg, Number(first));
-    HT_ASSIGN_OR_RETURN(o.pitch_deg, Number(first + 1));
-    HT_ASSIGN_OR_RETURN(o.roll_deg, Number(first + 2));
+    HT_ASSIGN_OR_RETURN(o.yaw_deg, Bounded(first, kMaxAngleDeg, "degrees"));
+    HT_ASSIGN_OR_RETURN(o.pitch_deg, Bounded(first + 1, kMaxAngleDeg, "degrees"));
+    HT_ASSIGN_OR_RETURN(o.roll_deg, Bounded(first + 2, kMaxAngleDeg, "degrees"));
     return std::optional<Orientation>(o);
+  }
+
+  // A number whose magnitude is at most `limit`.
+  absl::StatusOr<double> Bounded(int i, double limit, absl::string_view unit) const {
+    HT_ASSIGN_OR_RETURN(const double v, Number(i));
+    if (!(std::abs(v) <= limit)) {
+      return Error(absl::StrCat(header_[static_cast<size_t>(i)], " must be within ", limit, " ", unit, " of 0, got ",
+                                field(i)));
+    }
+    return v;
   }
 
  private:
@@ -258,14 +272,16 @@ absl::Status ValidateLabelValues(const FrameLabel& label, int width, int height)
                                                      height, " picture"));
     }
   }
-  if (label.head && !(std::isfinite(label.head->x_m) && std::isfinite(label.head->y_m) &&
-                      std::isfinite(label.head->z_m))) {
-    return absl::InvalidArgumentError(what + "head position has a non-finite coordinate");
+  if (label.head && !(std::abs(label.head->x_m) <= kMaxHeadM && std::abs(label.head->y_m) <= kMaxHeadM &&
+                      std::abs(label.head->z_m) <= kMaxHeadM)) {
+    return absl::InvalidArgumentError(
+        absl::StrCat(what, "head position (", label.head->x_m, ", ", label.head->y_m, ", ", label.head->z_m,
+                     ") m has a coordinate beyond ", kMaxHeadM, " m"));
   }
-  if (label.orientation && !(std::isfinite(label.orientation->yaw_deg) &&
-                             std::isfinite(label.orientation->pitch_deg) &&
-                             std::isfinite(label.orientation->roll_deg))) {
-    return absl::InvalidArgumentError(what + "orientation has a non-finite angle");
+  if (label.orientation && !(std::abs(label.orientation->yaw_deg) <= kMaxAngleDeg &&
+                             std::abs(label.orientation->pitch_deg) <= kMaxAngleDeg &&
+                             std::abs(label.orientation->roll_deg) <= kMaxAngleDeg)) {
+    return absl::InvalidArgumentError(absl::StrCat(what, "orientation has an angle beyond ", kMaxAngleDeg, " degrees"));
   }
   return absl::OkStatus();
 }

@@ -144,7 +144,10 @@ absl::Status TrainerOptions::Validate() const {
   if (!(patch_margin_fraction >= 0 && patch_margin_fraction <= 1)) {
     return absl::InvalidArgumentError("patch_margin_fraction must be in [0, 1]");
   }
-  if (threads < 0) return absl::InvalidArgumentError("threads must be >= 0");
+  if (threads < 0 || threads > kMaxTrainingThreads) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("threads must be in 0..", kMaxTrainingThreads, " (0: every core), got ", threads));
+  }
   if (negative_stride < 0) return absl::InvalidArgumentError("negative_stride must be >= 0");
   for (const double f : scale_augment) {
     if (!(f >= 0.5 && f <= 2.0) || f == 1.0) {

@@ -19,6 +19,10 @@
 
 namespace headtrack {
 
+// The most worker threads a training run takes: more would only be a mistake (or a request meant
+// to exhaust the machine's threads).
+inline constexpr int kMaxTrainingThreads = 256;
+
 struct TrainerOptions {
   // The model's working resolution. Every frame is reduced to it; the working camera covers the
   // first sequence's horizontal field of view with square pixels.
@@ -92,7 +96,8 @@ struct TrainerOptions {
   // clamping the offset at 0.15 instead of replacing it 25.5 / 24.6 mm. Windows do not depend on
   // it.)
   double max_head_dz_m = 0.15;
-  // Worker threads for preprocessing and clustering; 0 means hardware concurrency.
+  // Worker threads for preprocessing and clustering, at most kMaxTrainingThreads; 0 means
+  // hardware concurrency.
   int threads = 0;
 
   absl::Status Validate() const;

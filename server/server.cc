@@ -12,6 +12,7 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_join.h"
 #include "core/status_macros.h"
+#include "core/trainer.h"
 #include "server/auth.h"
 #include "server/auth_tls.h"
 #include "server/background_loader.h"
@@ -59,19 +60,39 @@ class HealthPortOnly final : public grpc::CallbackGenericService {
 
 }  // namespace
 
+namespace {
+
+// OK when `address` is HOST:PORT with a HOST and a decimal PORT in 0..65535 (0: any free port).
+// gRPC itself would take "host:99999" as port 34463 and "host:" as 443.
+absl::Status CheckHostPort(absl::string_view flag, const std::string& address) {
+  const size_t colon = address.rfind(':');
+  const auto bad = [&](absl::string_view why) {
+    return absl::InvalidArgumentError(absl::StrCat(flag, " must be HOST:PORT with a port in 0..65535, got \"",
+                                                   address, "\" (", why, ")"));
+  };
+  if (colon == std::string::npos) return bad("no ':'");
+  if (colon == 0) return bad("no host");
+  const std::string port = address.substr(colon + 1);
+  if (port.empty() || port.size() > 5 || !std::all_of(port.begin(), port.end(), [](char c) { return c >= '0' && c <= '9'; })) {
+    return bad("the port is not a number");
+  }
+  if (std::stoi(port) > 65535) return bad("the port is above 65535");
+  return absl::OkStatus();
+}
+
+}  // namespace
+
 absl::Status ServerOptions::Validate() const {
-  if (grpc_address.empty() || grpc_address.rfind(':') == std::string::npos) {
-    return absl::InvalidArgumentError(absl::StrCat("--grpc-address must be HOST:PORT, got \"", grpc_address, "\""));
-  }
-  if (!metrics_address.empty() && metrics_address.rfind(':') == std::string::npos) {
-    return absl::InvalidArgumentError(
-        absl::StrCat("--metrics-address must be HOST:PORT, got \"", metrics_address, "\""));
-  }
+  HT_RETURN_IF_ERROR(CheckHostPort("--grpc-address", grpc_address));
+  if (!metrics_address.empty()) HT_RETURN_IF_ERROR(CheckHostPort("--metrics-address", metrics_address));
   if (max_message_bytes < 1024) return absl::InvalidArgumentError("--max-message-bytes must be at least 1024");
   if (!(drain_timeout_s >= 0)) return absl::InvalidArgumentError("--drain-timeout-s must be >= 0");
   if (max_connection_age_ms < 0) return absl::InvalidArgumentError("--max-connection-age-ms must be >= 0");
   if (max_versions < 0) return absl::InvalidArgumentError("--max-versions must be >= 0");
-  if (training_threads < 1) return absl::InvalidArgumentError("--training-threads must be >= 1");
+  if (training_threads < 1 || training_threads > kMaxTrainingThreads) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("--training-threads must be in 1..", kMaxTrainingThreads, ", got ", training_threads));
+  }
   if (max_upload_bytes < 1) return absl::InvalidArgumentError("max_upload_bytes must be positive");
   if (max_streams < 0) return absl::InvalidArgumentError("--max-streams must be >= 0");
   TrackerOptions tracker;
@@ -86,9 +107,7 @@ absl::Status ServerOptions::Validate() const {
   if (stream_window_bytes != 0 && stream_window_bytes < 65535) {
     return absl::InvalidArgumentError("--stream-window-bytes must be 0 or at least 65535");
   }
-  if (!health_address.empty() && health_address.rfind(':') == std::string::npos) {
-    return absl::InvalidArgumentError(absl::StrCat("--health-address must be HOST:PORT, got \"", health_address, "\""));
-  }
+  if (!health_address.empty()) HT_RETURN_IF_ERROR(CheckHostPort("--health-address", health_address));
   if (tls_cert_file.empty() != tls_key_file.empty()) {
     return absl::InvalidArgumentError("--tls-cert and --tls-key must be given together");
   }
@@ -158,6 +177,9 @@ absl::StatusOr<std::unique_ptr<HeadtrackServer>> HeadtrackServer::Start(ServerOp
   grpc::EnableDefaultHealthCheckService(true);
   grpc::ServerBuilder builder;
   builder.AddListeningPort(options.grpc_address, credentials, &s->grpc_port_);
+  // gRPC sets SO_REUSEPORT by default, so a second server on a port in use would share it
+  // instead of failing to start.
+  builder.AddChannelArgument(GRPC_ARG_ALLOW_REUSEPORT, 0);
   builder.SetMaxReceiveMessageSize(options.max_message_bytes);
   builder.SetMaxSendMessageSize(options.max_message_bytes);
   // A fixed inbound window per stream instead of gRPC's window growth (BDP probing), which let a
@@ -187,6 +209,7 @@ absl::StatusOr<std::unique_ptr<HeadtrackServer>> HeadtrackServer::Start(ServerOp
     health_builder.SetOption(std::make_unique<NoPluginsOption>());
     int port = 0;
     health_builder.AddListeningPort(options.health_address, grpc::InsecureServerCredentials(), &port);
+    health_builder.AddChannelArgument(GRPC_ARG_ALLOW_REUSEPORT, 0);
     health_builder.RegisterCallbackGenericService(s->health_only_.get());
     s->health_server_ = health_builder.BuildAndStart();
     if (s->health_server_ == nullptr || port == 0) {
@@ -304,8 +327,9 @@ void HeadtrackServer::Shutdown() {
     server_->Shutdown(deadline);
     if (health_server_ != nullptr) health_server_->Shutdown(deadline);
   }
-  loader_->Stop();
-  runner_->Stop();
+  // A start that failed part-way may have returned before these were made.
+  if (loader_ != nullptr) loader_->Stop();
+  if (runner_ != nullptr) runner_->Stop();
 }
 
 }  // namespace headtrack::server

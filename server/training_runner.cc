@@ -268,6 +268,13 @@ absl::StatusOr<v1::TrainSummary> TrainingRunner::Run(TrainJob& job) {
   opt.mirror = !config.no_mirror();
   if (config.no_scale_augment()) opt.scale_augment.clear();
   if (config.has_patch_margin_fraction()) opt.patch_margin_fraction = config.patch_margin_fraction();
+  // A request may use the threads the server was given, not more: the client does not own the
+  // server's cores.
+  if (config.threads() < 0 || config.threads() > options_.default_threads) {
+    return absl::InvalidArgumentError(absl::StrCat("threads must be in 0..", options_.default_threads,
+                                                   " (this server's --training-threads; 0: all of them), got ",
+                                                   config.threads()));
+  }
   opt.threads = OrDefault(config.threads(), options_.default_threads);
   opt.clustering.threads = opt.threads;
   HT_RETURN_IF_ERROR(opt.Validate());

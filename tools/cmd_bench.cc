@@ -17,6 +17,7 @@
 #include "absl/strings/str_format.h"
 #include "absl/synchronization/mutex.h"
 #include "client/client.h"
+#include "core/file_util.h"
 #include "core/sim/simulator.h"
 #include "core/sim/presets.h"
 #include "proto/headtrack.grpc.pb.h"
@@ -91,6 +92,7 @@ struct PhaseResult {
   double open_ms = 0;              // from the first stream's opening to the last one's
   std::vector<double> latency_us;  // frames sent in the measured window
   std::vector<double> warmup_us;   // frames sent during the warm-up
+  std::string first_error;         // the first error's code and message, when there was one
   // The server before the streams open (for RSS), then at the measured window's start (CPU),
   // middle (RSS) and end (CPU).
   ProcStats unopened, before, during, after;
@@ -204,12 +206,35 @@ struct StreamSamples {
   }
 };
 
-void Collect(const PhaseClock& clock, std::vector<StreamSamples>& samples, int64_t frames, int64_t errors,
+// Counts errors and keeps the first one's description, from any thread.
+class ErrorLog {
+ public:
+  void Add(const std::string& what) {
+    absl::MutexLock lock(&mu_);
+    if (count_++ == 0) first_ = what;
+  }
+  int64_t count() const {
+    absl::MutexLock lock(&mu_);
+    return count_;
+  }
+  std::string first() const {
+    absl::MutexLock lock(&mu_);
+    return first_;
+  }
+
+ private:
+  mutable absl::Mutex mu_;
+  int64_t count_ ABSL_GUARDED_BY(mu_) = 0;
+  std::string first_ ABSL_GUARDED_BY(mu_);
+};
+
+void Collect(const PhaseClock& clock, std::vector<StreamSamples>& samples, int64_t frames, const ErrorLog& errors,
              PhaseResult* out) {
   out->seconds = std::chrono::duration<double>(clock.stop() - clock.measure_from()).count();
   out->open_ms = clock.open_ms();
   out->frames = frames;
-  out->errors = errors;
+  out->errors = errors.count();
+  out->first_error = errors.first();
   for (StreamSamples& s : samples) {
     out->latency_us.insert(out->latency_us.end(), s.measured.begin(), s.measured.end());
     out->warmup_us.insert(out->warmup_us.end(), s.warmup.begin(), s.warmup.end());
@@ -219,7 +244,8 @@ void Collect(const PhaseClock& clock, std::vector<StreamSamples>& samples, int64
 PhaseResult RunTrack(client::Client& c, const v1::StreamConfig& config, const std::vector<std::string>& payloads,
                      int streams, const Pacing& pacing, double warmup_s, double seconds, int pid) {
   PhaseResult out;
-  std::atomic<int64_t> frames{0}, errors{0};
+  std::atomic<int64_t> frames{0};
+  ErrorLog errors;
   std::vector<StreamSamples> samples(streams);
   out.unopened = ReadProc(pid);
   PhaseClock clock(streams, warmup_s, seconds);
@@ -233,12 +259,14 @@ PhaseResult RunTrack(client::Client& c, const v1::StreamConfig& config, const st
         absl::MutexLock lock(&smu);
         const auto id = static_cast<size_t>(r.frame_id());
         if (id < sent.size()) samples[s].Add(clock, sent[id], now, &frames);
-        if (r.has_error()) ++errors;
+        if (r.has_error()) {
+          errors.Add(absl::StrCat("frame ", r.frame_id(), ": ", absl::StatusCodeToString(static_cast<absl::StatusCode>(r.error().code())), ": ", r.error().message()));
+        }
       });
       clock.ArriveAndWait();
       if (!stream.ok()) {
         std::fprintf(stderr, "bench: stream %d: %s\n", s, std::string(stream.status().message()).c_str());
-        ++errors;
+        errors.Add(absl::StrCat("stream ", s, ": ", stream.status().ToString()));
         return;
       }
       const Clock::time_point start = clock.start(), stop = clock.stop();
@@ -267,7 +295,8 @@ PhaseResult RunTrack(client::Client& c, const v1::StreamConfig& config, const st
 PhaseResult RunEcho(client::Client& c, const std::vector<std::string>& payloads, int streams, int in_flight,
                     const Pacing& pacing, double warmup_s, double seconds, int pid) {
   PhaseResult out;
-  std::atomic<int64_t> frames{0}, errors{0};
+  std::atomic<int64_t> frames{0};
+  ErrorLog errors;
   std::vector<StreamSamples> samples(streams);
   out.unopened = ReadProc(pid);
   PhaseClock clock(streams, warmup_s, seconds);
@@ -312,7 +341,9 @@ PhaseResult RunEcho(client::Client& c, const std::vector<std::string>& payloads,
       }
       rw->WritesDone();
       reader.join();
-      if (!rw->Finish().ok()) ++errors;
+      if (const grpc::Status st = rw->Finish(); !st.ok()) {
+        errors.Add(absl::StrCat("echo stream ", s, ": ", st.error_message()));
+      }
     });
   }
   clock.WaitForStart();
@@ -343,6 +374,7 @@ std::string Describe(const char* name, const PhaseResult& r, int streams, int pi
     absl::StrAppendFormat(&s, "\n       server CPU %.2f cores; RSS %.0f KB before the streams opened, %.0f KB mid-run: %.1f KB per stream",
                           ServerCores(r), r.unopened.rss_kb, r.during.rss_kb, RssKbPerStream(r, streams));
   }
+  if (!r.first_error.empty()) absl::StrAppend(&s, "\n       first error: ", r.first_error);
   return s;
 }
 
@@ -446,7 +478,7 @@ int RunBench(const std::vector<std::string>& args) {
                             ServerCores(track), RssKbPerStream(track, *streams));
     }
     j += "}\n";
-    std::ofstream(flags.Get("json")) << j;
+    if (const absl::Status w = WriteFileAtomically(flags.Get("json"), j); !w.ok()) return Fail("bench", w);
   }
   return track.errors == 0 ? 0 : 1;
 }

@@ -110,6 +110,9 @@ int RunExperiment(const std::vector<std::string>& args) {
   if (!base.Validate().ok()) {
     return Usage("experiment", absl::StrCat("--candidates must be in 1..256, got ", *candidates), kUsage);
   }
+  if (*threads_flag < 0 || *threads_flag > kMaxTrainingThreads) {
+    return Usage("experiment", absl::StrCat("--threads must be in 0..", kMaxTrainingThreads, " (0: every core), got ", *threads_flag), kUsage);
+  }
   const int threads = *threads_flag > 0 ? *threads_flag : std::max(1u, std::thread::hardware_concurrency());
   const std::string out = flags.Get("out");
   if (auto s = MakeDirs(out); !s.ok()) return Fail("experiment", s);

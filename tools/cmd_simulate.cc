@@ -81,6 +81,19 @@ int RunSimulate(const std::vector<std::string>& args) {
     if (!s.ok()) return Usage("simulate", std::string(s.message()), kUsage);
   }
   if (*sequences < 1) return Usage("simulate", "--sequences must be >= 1", kUsage);
+  if (*threads < 1 || *threads > sim::kMaxSimulationThreads) {
+    return Usage("simulate", absl::StrCat("--threads must be in 1..", sim::kMaxSimulationThreads), kUsage);
+  }
+  // The montage's flags are checked before rendering, so that a bad one does not fail the run
+  // after every sequence has been written.
+  if (flags.Has("montage")) {
+    if (*montage_frames < 1) return Usage("simulate", "--montage-frames must be >= 1", kUsage);
+    const std::filesystem::path parent = std::filesystem::path(flags.Get("montage")).parent_path();
+    std::error_code dir_ec;
+    if (!parent.empty() && !std::filesystem::is_directory(parent, dir_ec)) {
+      return Usage("simulate", absl::StrCat("--montage: directory ", parent.string(), " does not exist"), kUsage);
+    }
+  }
   if (flags.Has("subjects") && *subjects < 1) return Usage("simulate", "--subjects must be >= 1", kUsage);
   if (flags.Has("frames") && *frames < 1) return Usage("simulate", "--frames must be >= 1", kUsage);
 

@@ -35,6 +35,9 @@ int main(int argc, char** argv) {
         std::printf("%s\n", it->second.usage.c_str());
         return 0;
       }
+      std::fprintf(stderr, "headtrack: unknown command '%s'\n\n", argv[2]);
+      headtrack::tools::PrintHelp();
+      return 2;
     }
     headtrack::tools::PrintHelp();
     return argc < 2 ? 2 : 0;

@@ -1,6 +1,7 @@
 #include "core/sim/obj_loader.h"
 
 #include <cerrno>
+#include <cmath>
 #include <cstdlib>
 #include <fstream>
 #include <sstream>
@@ -35,6 +36,11 @@ absl::StatusOr<Mesh> ParseObj(const std::string& text, const std::string& name) 
       for (int i = 0; i < 3; ++i) {
         if (!absl::SimpleAtof(tok[1 + i], &xyz[i])) {
           return LineError(name, line_no, absl::StrCat("bad vertex coordinate '", tok[1 + i], "'"));
+        }
+        // Metres: a head or any prop lies well within 1 km of its origin; NaN fails this too.
+        if (!(std::abs(xyz[i]) <= 1000.f)) {
+          return LineError(name, line_no,
+                           absl::StrCat("vertex coordinate '", tok[1 + i], "' is not a finite number of metres within 1000"));
         }
       }
       mesh.vertices.push_back({xyz[0], xyz[1], xyz[2]});

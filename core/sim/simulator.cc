@@ -131,6 +131,10 @@ void RenderFrame(const Context& ctx, int frame, Rasterizer* raster, FrameOut* ou
 
 absl::StatusOr<SimulatedSequence> Simulate(const SequenceSpec& spec, int num_threads) {
   HT_RETURN_IF_ERROR(spec.Validate());
+  if (num_threads < 1 || num_threads > kMaxSimulationThreads) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("simulation threads must be in 1..", kMaxSimulationThreads, ", got ", num_threads));
+  }
   Context ctx;
   ctx.spec = &spec;
   ctx.camera = CameraModel::FromHorizontalFov(spec.width, spec.height, spec.hfov_deg);

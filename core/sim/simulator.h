@@ -22,6 +22,8 @@ namespace headtrack::sim {
 // camera coordinates (see head_model.h); yaw, pitch and roll are the head's absolute orientation.
 // `visible` means at least one pixel's centre sample shows the head and the clipped window is not
 // empty; otherwise the window is left empty (centre and orientation are still given).
+// `num_threads` must be in 1..kMaxSimulationThreads.
+inline constexpr int kMaxSimulationThreads = 256;
 absl::StatusOr<SimulatedSequence> Simulate(const SequenceSpec& spec, int num_threads = 1);
 
 }  // namespace headtrack::sim

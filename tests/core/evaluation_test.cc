@@ -184,6 +184,19 @@ TEST(Evaluation, RejectsResultsThatDoNotMatchTheLabels) {
   EXPECT_EQ(f.status().code(), absl::StatusCode::kInvalidArgument);
 }
 
+TEST(Evaluation, RejectsResultWindowsThatAreNotClippedToThePicture) {
+  // Within a 20x20 picture a tracker reports clipped windows; without a size, within 1e6 px.
+  EXPECT_TRUE(ScoreSequence("ok", {Tracking(0, Window{0, 0, 20, 20})}, {Visible(0, kHead)}, 20, 20).ok());
+  for (const Window& w : {Window{-1, 0, 10, 10}, Window{0, 0, 20.5, 10}, Window{0, 0, 10, 21}, Window{5, 5, 4, 8}}) {
+    auto s = ScoreSequence("clip", {Tracking(0, w)}, {Visible(0, kHead)}, 20, 20);
+    EXPECT_EQ(s.status().code(), absl::StatusCode::kInvalidArgument) << w.x0 << "," << w.y0 << "," << w.x1;
+    EXPECT_TRUE(absl::StrContains(s.status().message(), "clipped to the 20x20 picture")) << s.status();
+  }
+  auto far = ScoreSequence("far", {Tracking(0, Window{-1e300, 0, 10, 10})}, {Visible(0, kHead)});
+  EXPECT_EQ(far.status().code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_TRUE(ScoreSequence("near", {Tracking(0, Window{-5, 0, 10, 10})}, {Visible(0, kHead)}).ok());
+}
+
 // Six frames of a 20x20 picture. Inside: 0 (IoU 1), 3 (IoU 0.5), 5 (x1 = 19.4: IoU 1). At the edge
 // (within half a pixel of the border): 1 (x0 = 0: IoU 1), 2 (x1 = 20: lost), 4 (x1 = 19.6: IoU 1).
 Movie EdgeMovie() {

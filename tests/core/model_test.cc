@@ -2,7 +2,9 @@
 
 #include <cmath>
 #include <cstdio>
+#include <functional>
 #include <limits>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -305,6 +307,30 @@ TEST(Model, CreateRejectsNonFiniteSignaturesAndBadSizes) {
   ModelConfig big = MakeConfig();
   big.working_width = kMaxWorkingSize + 1;
   EXPECT_EQ(Model::Create(big, {}, {MakeRep(100.f, Window{0, 0, 5, 5}, false)}).status().code(),
+            absl::StatusCode::kInvalidArgument);
+}
+
+TEST(Model, CreateRejectsHeadOffsetsOrientationsAndPatchDepthsBeyondAnyTrainedValue) {
+  ASSERT_TRUE(Model::Create(MakeConfig(), {}, {MakeRep(100.f, Window{0, 0, 5, 5}, false)}).ok());
+  const std::vector<std::function<void(Representative*)>> breaks = {
+      [](Representative* r) { r->head_du = std::numeric_limits<float>::quiet_NaN(); },
+      [](Representative* r) { r->head_dv = std::numeric_limits<float>::infinity(); },
+      [](Representative* r) { r->head_dz_m = 1e6f; },
+      [](Representative* r) {
+        r->has_orientation = true;
+        r->orientation.yaw_deg = 1e300;
+      },
+      [](Representative* r) { r->patch.depth_m[0] = std::numeric_limits<float>::quiet_NaN(); },
+      [](Representative* r) { r->patch.depth_m[0] = -1.f; },
+  };
+  for (size_t i = 0; i < breaks.size(); ++i) {
+    Representative r = MakeRep(100.f, Window{0, 0, 5, 5}, false);
+    breaks[i](&r);
+    EXPECT_EQ(Model::Create(MakeConfig(), {}, {r}).status().code(), absl::StatusCode::kInvalidArgument) << "case " << i;
+  }
+  ModelConfig c = MakeConfig();
+  c.default_head_dz_m = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_EQ(Model::Create(c, {}, {MakeRep(100.f, Window{0, 0, 5, 5}, false)}).status().code(),
             absl::StatusCode::kInvalidArgument);
 }
 

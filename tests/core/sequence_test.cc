@@ -232,6 +232,9 @@ TEST(LabelsCsv, RejectsBadRowsNamingTheFileAndTheLine) {
       {"0,0,1,2,3,4,,,,,,", "x0 must be empty when visible is 0"},
       {"0,0,,,,,0.1,,0.3,,,", "must be all given or all empty"},
       {"0,0,,,,,,,,10,20,", "must be all given or all empty"},
+      {"0,0,,,,,1e300,0,1,,,", "head_x_m must be within 1000 m of 0"},
+      {"0,0,,,,,0,0,-1001,,,", "head_z_m must be within 1000 m of 0"},
+      {"0,0,,,,,,,,0,361,0", "pitch_deg must be within 360 degrees of 0"},
   };
   for (const auto& c : cases) {
     const std::string csv = std::string(kLabelsHeader) + c.row + "\n";

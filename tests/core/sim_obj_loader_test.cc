@@ -36,6 +36,16 @@ TEST(SimObjLoader, RejectsMalformedVerticesFacesAndEmptyFiles) {
   EXPECT_EQ(ParseObj("v 0 0 0\n", "d.obj").status().code(), absl::StatusCode::kInvalidArgument);
 }
 
+TEST(SimObjLoader, RejectsVerticesThatAreNotFiniteOrLieBeyondAKilometre) {
+  const std::string faces = "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n";
+  EXPECT_TRUE(ParseObj(faces, "ok.obj").ok());
+  for (const char* v : {"nan", "inf", "-1e30", "1001"}) {
+    const auto m = ParseObj(std::string("v 0 ") + v + " 0\n" + faces, "bad.obj");
+    EXPECT_EQ(m.status().code(), absl::StatusCode::kInvalidArgument) << v;
+    EXPECT_NE(m.status().message().find("bad.obj"), std::string::npos) << m.status();
+  }
+}
+
 TEST(SimObjLoader, ReportsNotFoundForAMissingFile) {
   EXPECT_EQ(LoadObj("/nonexistent/dir/head.obj").status().code(), absl::StatusCode::kNotFound);
 }

@@ -166,6 +166,13 @@ TEST(Simulator, RejectsAMalformedHeadMeshNamingTheLine) {
   std::remove(path.c_str());
 }
 
+TEST(Simulator, RejectsAThreadCountOutsideOneTo256) {
+  const SequenceSpec spec = SmallSpec();
+  for (const int threads : {0, -1, 257, 100000}) {
+    EXPECT_EQ(Simulate(spec, threads).status().code(), absl::StatusCode::kInvalidArgument) << threads;
+  }
+}
+
 TEST(Simulator, RejectsInvalidSpecs) {
   SequenceSpec s = SmallSpec();
   s.width = 0;

@@ -239,6 +239,18 @@ TEST(ScaleAugment, FactorsOutsideHalfToTwiceOrEqualToOneAreRejected) {
   EXPECT_TRUE(ok.Validate().ok());
 }
 
+TEST(TrainerOptions, AThreadCountOutsideZeroTo256IsRejected) {
+  TrainerOptions o;
+  for (const int threads : {0, 1, 256}) {
+    o.threads = threads;
+    EXPECT_TRUE(o.Validate().ok()) << threads;
+  }
+  for (const int threads : {-1, 257, 100000}) {
+    o.threads = threads;
+    EXPECT_EQ(o.Validate().code(), absl::StatusCode::kInvalidArgument) << threads;
+  }
+}
+
 TEST(NegativeCopies, ANegativeStrideBelowZeroIsRejected) {
   TrainerOptions o;
   o.negative_stride = -1;

@@ -19,7 +19,10 @@
 //   the image; mismatched frame sizes inside one training stream; a frame that is not a PNG;
 //   malformed labels.csv; model name with "../"; model name with "/"; sequence name with "../";
 //   file path with "../"; absolute file path; a file before the configuration; the configuration
-//   twice; an empty request; data-root sequence with "..", absolute, or without a data root.
+//   twice; an empty request; data-root sequence with "..", absolute, or without a data root; a
+//   label's head 1e300 m away; more threads than the server's --training-threads; negative threads.
+// Starting the server: addresses without a host or with a port outside 0..65535; a model
+//   repository that is a file; a metrics or gRPC port already in use.
 #include <grpcpp/grpcpp.h>
 
 #include <cmath>
@@ -365,6 +368,12 @@ TEST_F(BadInputTest, EveryBadTrainingRequestIsRefusedAndNothingIsPublished) {
   not_png["depth/000002.png"] = "this is no PNG";
   std::map<std::string, std::string> bad_csv = good;
   bad_csv["labels.csv"] = "frame,visible\n0,maybe\n";
+  std::map<std::string, std::string> far_head = good;
+  {
+    std::vector<FrameLabel> labels = small.labels;
+    labels[4].head = Point3{1e300, 0, 1};
+    far_head["labels.csv"] = FormatLabelsCsv(labels);
+  }
 
   struct Case {
     std::string name;
@@ -379,6 +388,12 @@ TEST_F(BadInputTest, EveryBadTrainingRequestIsRefusedAndNothingIsPublished) {
   absolute.mutable_config()->add_data_root_sequences(dir_.Sub("seq"));
   std::vector<v1::TrainRequest> excluded_upload = Upload("t", good);
   excluded_upload[0] = excluded;
+  // The test server has --training-threads 2: a request may not take more (100,000 threads
+  // aborted the server once), nor a negative number.
+  std::vector<v1::TrainRequest> greedy = Upload("t", good);
+  greedy[0].mutable_config()->set_threads(100000);
+  std::vector<v1::TrainRequest> negative_threads = Upload("t", good);
+  negative_threads[0].mutable_config()->set_threads(-1);
   const std::string png0 = good.at("depth/000000.png");
   const auto IA = grpc::StatusCode::INVALID_ARGUMENT;
   const std::vector<Case> cases = {
@@ -388,6 +403,9 @@ TEST_F(BadInputTest, EveryBadTrainingRequestIsRefusedAndNothingIsPublished) {
       {"mismatched frame sizes inside one training stream", Upload("t", mismatched), IA},
       {"a training frame that is not a PNG", Upload("t", not_png), IA},
       {"malformed labels.csv", Upload("t", bad_csv), IA},
+      {"a label's head 1e300 m away", Upload("t", far_head), IA},
+      {"more threads than the server's --training-threads", greedy, IA},
+      {"negative threads", negative_threads, IA},
       {"model name with ../", Upload("../t", good), IA},
       {"model name with /", Upload("a/t", good), IA},
       {"sequence name with ../", {ConfigRequest("t"), FileRequest("../seq", "depth/000000.png", png0)}, IA},
@@ -438,6 +456,65 @@ TEST(BadInputWithoutDataRootTest, DataRootSequencesAreRefusedWhenTheServerHasNoD
   EXPECT_EQ(status.error_code(), grpc::StatusCode::FAILED_PRECONDITION) << status.error_message();
   PrintRow("Train: data-root sequence on a server without --data-root",
            absl::StrCat(CodeName(status.error_code()), ": ", status.error_message()));
+}
+
+TEST(BadStartOptionsTest, AddressesWithoutAHostOrWithAPortOutside0To65535AreRefused) {
+  for (const char* address : {"127.0.0.1:99999", "127.0.0.1:65536", "127.0.0.1:", "127.0.0.1:-1",
+                                     "127.0.0.1:12a", ":50051", "127.0.0.1"}) {
+    SCOPED_TRACE(address);
+    server::ServerOptions options = TestServerOptions("");
+    options.grpc_address = address;
+    const absl::Status grpc = options.Validate();
+    EXPECT_EQ(grpc.code(), absl::StatusCode::kInvalidArgument);
+    EXPECT_NE(grpc.message().find("--grpc-address"), std::string::npos) << grpc;
+    options = TestServerOptions("");
+    options.metrics_address = address;
+    EXPECT_EQ(options.Validate().code(), absl::StatusCode::kInvalidArgument);
+    options = TestServerOptions("");
+    options.health_address = address;
+    EXPECT_EQ(options.Validate().code(), absl::StatusCode::kInvalidArgument);
+  }
+  for (const char* address : {"127.0.0.1:0", "127.0.0.1:65535", "localhost:50051", "[::1]:50051"}) {
+    server::ServerOptions options = TestServerOptions("");
+    options.grpc_address = address;
+    EXPECT_TRUE(options.Validate().ok()) << address << ": " << options.Validate();
+  }
+  server::ServerOptions options = TestServerOptions("");
+  options.training_threads = 100000;
+  EXPECT_EQ(options.Validate().code(), absl::StatusCode::kInvalidArgument);
+}
+
+TEST(BadStartOptionsTest, AStartThatFailsPartWayReturnsItsErrorInsteadOfCrashing) {
+  ScratchDir dir;
+  // A model repository that is a file: the metrics exist by then, the loader does not yet.
+  const std::string file = dir.Sub("not-a-directory");
+  ASSERT_TRUE(WriteFileAtomically(file, "x").ok());
+  server::ServerOptions options = TestServerOptions(file);
+  auto server = server::HeadtrackServer::Start(options);
+  EXPECT_FALSE(server.ok());
+  // A metrics port that is taken (by a running server's gRPC port).
+  auto running = StartTestServer(TestServerOptions(dir.Sub("repo")));
+  ASSERT_TRUE(running.ok()) << running.status();
+  options = TestServerOptions(dir.Sub("repo2"));
+  options.metrics_address = (*running)->grpc_address();
+  auto second = server::HeadtrackServer::Start(options);
+  EXPECT_FALSE(second.ok());
+  if (!second.ok()) {
+    EXPECT_NE(second.status().message().find("metrics"), std::string::npos) << second.status();
+  }
+}
+
+TEST(BadStartOptionsTest, ASecondServerOnAGrpcPortInUseFailsToStart) {
+  ScratchDir dir;
+  auto first = StartTestServer(TestServerOptions(dir.Sub("repo")));
+  ASSERT_TRUE(first.ok()) << first.status();
+  server::ServerOptions options = TestServerOptions(dir.Sub("repo2"));
+  options.grpc_address = (*first)->grpc_address();
+  auto second = server::HeadtrackServer::Start(options);
+  EXPECT_FALSE(second.ok()) << "a second server listens on " << options.grpc_address;
+  if (!second.ok()) {
+    EXPECT_EQ(second.status().code(), absl::StatusCode::kUnavailable) << second.status();
+  }
 }
 
 }  // namespace
