@@ -25,7 +25,7 @@ flags:
   --metrics-address HOST:PORT   metrics endpoint (default 0.0.0.0:9464; port 0 picks one; "off" disables)
   --model-repository DIR        serve DIR/<model>/<version>/model.htm, polling for new versions;
                                 without it, a built-in "default" model is trained at startup
-  --data-root DIR               root for sequences named in Train requests
+  --data-root DIR               root for sequences named in Train requests (an existing directory)
   --poll-interval-ms N          repository poll interval (default 1000; 0 disables polling)
   --max-message-bytes N         largest message in either direction (default 8388608)
   --drain-timeout-s S           graceful shutdown deadline (default 10)
@@ -79,17 +79,18 @@ int main(int argc, char** argv) {
     arg = arg.substr(2);
     std::string value;
     const size_t eq = arg.find('=');
-    if (eq != std::string::npos) {
+    const bool inline_value = eq != std::string::npos;
+    if (inline_value) {
       value = arg.substr(eq + 1);
       arg = arg.substr(0, eq);
-    } else if (i + 1 < argc) {
-      value = argv[++i];
-    } else {
-      return UsageError(absl::StrCat("--", arg, " needs a value"));
     }
     bool known = false;
     for (const std::string& f : value_flags) known = known || f == arg;
     if (!known) return UsageError(absl::StrCat("unknown flag --", arg));
+    if (!inline_value) {
+      if (i + 1 >= argc) return UsageError(absl::StrCat("--", arg, " needs a value"));
+      value = argv[++i];
+    }
     flags[arg] = value;
   }
 

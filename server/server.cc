@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <filesystem>
 #include <map>
 #include <utility>
 
@@ -85,6 +86,7 @@ absl::Status CheckHostPort(absl::string_view flag, const std::string& address) {
 absl::Status ServerOptions::Validate() const {
   HT_RETURN_IF_ERROR(CheckHostPort("--grpc-address", grpc_address));
   if (!metrics_address.empty()) HT_RETURN_IF_ERROR(CheckHostPort("--metrics-address", metrics_address));
+  if (poll_interval_ms < 0) return absl::InvalidArgumentError("--poll-interval-ms must be >= 0 (0: no polling)");
   if (max_message_bytes < 1024) return absl::InvalidArgumentError("--max-message-bytes must be at least 1024");
   if (!(drain_timeout_s >= 0)) return absl::InvalidArgumentError("--drain-timeout-s must be >= 0");
   if (max_connection_age_ms < 0) return absl::InvalidArgumentError("--max-connection-age-ms must be >= 0");
@@ -119,6 +121,9 @@ absl::Status ServerOptions::Validate() const {
 
 absl::StatusOr<std::unique_ptr<HeadtrackServer>> HeadtrackServer::Start(ServerOptions options) {
   HT_RETURN_IF_ERROR(options.Validate());
+  if (std::error_code ec; !options.data_root.empty() && !std::filesystem::is_directory(options.data_root, ec)) {
+    return absl::InvalidArgumentError(absl::StrCat("--data-root ", options.data_root, " is not a directory"));
+  }
   // Credentials and tokens first: a bad file stops the start before anything listens.
   HT_ASSIGN_OR_RETURN(
       std::shared_ptr<grpc::ServerCredentials> credentials,

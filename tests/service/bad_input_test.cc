@@ -21,8 +21,9 @@
 //   file path with "../"; absolute file path; a file before the configuration; the configuration
 //   twice; an empty request; data-root sequence with "..", absolute, or without a data root; a
 //   label's head 1e300 m away; more threads than the server's --training-threads; negative threads.
-// Starting the server: addresses without a host or with a port outside 0..65535; a model
-//   repository that is a file; a metrics or gRPC port already in use.
+// Starting the server: addresses without a host or with a port outside 0..65535; a negative poll
+//   interval; a data root that is no directory; an unknown flag last on headtrackd's command line;
+//   a model repository that is a file; a metrics or gRPC port already in use.
 #include <grpcpp/grpcpp.h>
 
 #include <cmath>
@@ -482,6 +483,35 @@ TEST(BadStartOptionsTest, AddressesWithoutAHostOrWithAPortOutside0To65535AreRefu
   server::ServerOptions options = TestServerOptions("");
   options.training_threads = 100000;
   EXPECT_EQ(options.Validate().code(), absl::StatusCode::kInvalidArgument);
+}
+
+TEST(BadStartOptionsTest, ANegativePollIntervalAndADataRootThatIsNoDirectoryAreRefused) {
+  ScratchDir dir;
+  server::ServerOptions options = TestServerOptions(dir.Sub("repo"));
+  options.poll_interval_ms = -1;
+  EXPECT_EQ(options.Validate().code(), absl::StatusCode::kInvalidArgument);
+  options = TestServerOptions(dir.Sub("repo"));
+  options.data_root = dir.Sub("no-such-dir");
+  auto server = server::HeadtrackServer::Start(options);
+  ASSERT_FALSE(server.ok());
+  EXPECT_NE(server.status().message().find("--data-root"), std::string::npos) << server.status();
+  ASSERT_TRUE(MakeDirs(options.data_root).ok());
+  EXPECT_TRUE(server::HeadtrackServer::Start(options).ok());
+}
+
+TEST(BadStartOptionsTest, HeadtrackdNamesAnUnknownFlagEvenAsTheLastArgument) {
+  const std::string bin = HEADTRACK_BIN_DIR;
+  for (const std::vector<std::string>& argv : {std::vector<std::string>{bin + "/headtrackd", "--bogus"},
+                                               std::vector<std::string>{bin + "/headtrackd", "--bogus=1"}}) {
+    auto run = RunCommand(argv, "");
+    ASSERT_TRUE(run.ok()) << run.status();
+    EXPECT_EQ(run->exit_code, 2);
+    EXPECT_NE(run->output.find("unknown flag --bogus"), std::string::npos) << run->output;
+  }
+  auto run = RunCommand({bin + "/headtrackd", "--grpc-address"}, "");
+  ASSERT_TRUE(run.ok()) << run.status();
+  EXPECT_EQ(run->exit_code, 2);
+  EXPECT_NE(run->output.find("--grpc-address needs a value"), std::string::npos) << run->output;
 }
 
 TEST(BadStartOptionsTest, AStartThatFailsPartWayReturnsItsErrorInsteadOfCrashing) {
