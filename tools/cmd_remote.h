@@ -33,6 +33,15 @@ inline void DeclareRemoteSecurityFlags(FlagParser& flags) {
   flags.Bool("tls").Value("tls-ca").Value("tls-cert").Value("tls-key").Value("tls-server-name").Value("token-file");
 }
 
+// The first of the flags above that is set, or "" when none is: without --server they would be
+// ignored, so commands that also run locally refuse them there.
+inline std::string FirstRemoteSecurityFlag(const FlagParser& flags) {
+  for (const char* name : {"tls", "tls-ca", "tls-cert", "tls-key", "tls-server-name", "token-file"}) {
+    if (flags.Has(name)) return std::string("--") + name;
+  }
+  return "";
+}
+
 #ifdef HEADTRACK_HAVE_CLIENT
 // `options` with the flags above applied.
 absl::StatusOr<client::ClientOptions> ClientOptionsFromFlags(const FlagParser& flags,

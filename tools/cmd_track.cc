@@ -46,8 +46,14 @@ int RunTrack(const std::vector<std::string>& args) {
   if (auto s = flags.Parse(args); !s.ok()) return Usage("track", std::string(s.message()), kUsage);
   if (!flags.Has("out")) return Usage("track", "--out RESULTS.csv is required", kUsage);
   if (flags.positionals().size() != 1) return Usage("track", "give exactly one SEQ_DIR", kUsage);
+  if (flags.Has("server") && flags.Has("model")) {
+    return Usage("track", "give --model MODEL to track here or --server HOST:PORT to track there, not both", kUsage);
+  }
   if (flags.Has("server")) return RunRemoteTrack(flags);
   if (!flags.Has("model")) return Usage("track", "--model MODEL (or --server) is required", kUsage);
+  if (const std::string f = FirstRemoteSecurityFlag(flags); !f.empty()) {
+    return Usage("track", f + " needs --server: it secures the connection to a server", kUsage);
+  }
   auto options = TrackerOptionsFromFlags(flags);
   if (!options.ok()) return Usage("track", std::string(options.status().message()), kUsage);
   auto model = Model::Load(flags.Get("model"));

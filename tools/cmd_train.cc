@@ -44,6 +44,9 @@ int RunTrain(const std::vector<std::string>& args) {
   if (flags.Has("server")) {
     return RunRemoteTrain(flags);
   }
+  if (const std::string f = FirstRemoteSecurityFlag(flags); !f.empty()) {
+    return Usage("train", f + " needs --server: it secures the connection to a server", kUsage);
+  }
   if (!flags.Has("out")) return Usage("train", "--out MODEL is required", kUsage);
   if (flags.positionals().empty()) return Usage("train", "give at least one SEQ_DIR", kUsage);
   TrainerOptions opt;

@@ -90,7 +90,8 @@ absl::StatusOr<std::pair<int, int>> FlagParser::GetSize(const std::string& name,
   int w, h;
   if (parts.size() != 2 || !absl::SimpleAtoi(parts[0], &w) || !absl::SimpleAtoi(parts[1], &h) || w <= 0 ||
       h <= 0 || w > 8192 || h > 8192) {
-    return absl::InvalidArgumentError(absl::StrCat("--", name, " wants WxH, e.g. 64x64; got '", Get(name), "'"));
+    return absl::InvalidArgumentError(
+        absl::StrCat("--", name, " wants WxH with sides in 1..8192, e.g. 64x64; got '", Get(name), "'"));
   }
   return std::make_pair(w, h);
 }

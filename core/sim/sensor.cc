@@ -17,7 +17,8 @@ constexpr double kFlatSpreadM = 0.01;
 
 absl::Status SensorOptions::Validate() const {
   if (!(fmod_hz >= 1e5 && fmod_hz <= 1e10)) {
-    return absl::InvalidArgumentError(absl::StrCat("fmod_hz ", fmod_hz, " outside 1e5..1e10"));
+    return absl::InvalidArgumentError(absl::StrCat("modulation frequency ", fmod_hz / 1e6,
+                                                   " MHz is outside 0.1..10000 MHz"));
   }
   if (!(max_range_m > 0)) return absl::InvalidArgumentError("max_range_m must be positive");
   if (!(noise_sigma_at_1m_m >= 0) || !(max_noise_sigma_m >= 0)) {

@@ -1,6 +1,6 @@
 // Tests that the `headtrack` command line refuses bad flags before it does any work: an unknown
-// command named after `help`, thread counts no machine has, and montage flags that would only fail
-// once every sequence had been written.
+// command named after `help`, thread counts no machine has, montage flags that would only fail
+// once every sequence had been written, and flags that the chosen mode would ignore.
 #include <filesystem>
 #include <string>
 
@@ -52,6 +52,17 @@ TEST_F(CliErrors, SimulateChecksItsMontageFlagsBeforeWritingAnySequence) {
   EXPECT_EQ(RunHeadtrack(base + " --montage " + tmp.Sub("m.png"), tmp.Sub("log"), &out), 0) << out;
   EXPECT_TRUE(std::filesystem::exists(tmp.Sub("s/seq00_s01/sequence.json")));
   EXPECT_TRUE(std::filesystem::exists(tmp.Sub("m.png")));
+}
+
+TEST_F(CliErrors, FlagsThatTheLocalOrRemoteModeWouldIgnoreAreRefused) {
+  ScopedTempDir tmp;
+  std::string out;
+  EXPECT_EQ(RunHeadtrack("track --model m.htm --server 127.0.0.1:1 --out r.csv seq", tmp.Sub("log"), &out), 2);
+  EXPECT_NE(out.find("not both"), std::string::npos) << out;
+  EXPECT_EQ(RunHeadtrack("track --model m.htm --tls --out r.csv seq", tmp.Sub("log"), &out), 2);
+  EXPECT_NE(out.find("--tls needs --server"), std::string::npos) << out;
+  EXPECT_EQ(RunHeadtrack("train --token-file t --out m.htm seq", tmp.Sub("log"), &out), 2);
+  EXPECT_NE(out.find("--token-file needs --server"), std::string::npos) << out;
 }
 
 }  // namespace
