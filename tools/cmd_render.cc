@@ -3,6 +3,7 @@
 #include <cstdio>
 #include <vector>
 
+#include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "core/dataset.h"
 #include "tools/cli_util.h"
@@ -40,8 +41,11 @@ int RunRender(const std::vector<std::string>& args) {
   for (const absl::Status& s : {count.status(), first.status(), last.status(), scale.status(), options.status()}) {
     if (!s.ok()) return Usage("render", std::string(s.message()), kUsage);
   }
-  if (*count < 1 || *scale < 1 || *scale > 16 || *first < 0 || (flags.Has("last") && *last < *first)) {
-    return Usage("render", "--frames and --scale must be positive (scale at most 16), --last at least --first", kUsage);
+  if (*count < 1) return Usage("render", absl::StrCat("--frames must be >= 1, got ", *count), kUsage);
+  if (*scale < 1 || *scale > 16) return Usage("render", absl::StrCat("--scale must be in 1..16, got ", *scale), kUsage);
+  if (*first < 0) return Usage("render", absl::StrCat("--first must be >= 0, got ", *first), kUsage);
+  if (flags.Has("last") && *last < *first) {
+    return Usage("render", absl::StrCat("--last (", *last, ") must be at least --first (", *first, ")"), kUsage);
   }
   auto model = Model::Load(flags.Get("model"));
   if (!model.ok()) return Fail("render", model.status());

@@ -14,9 +14,14 @@ absl::StatusOr<RgbImage> TrackMontage(const std::shared_ptr<const Model>& model,
   if (!mapping.ok()) return mapping.status();
   const int n = static_cast<int>(seq.frames.size());
   const int end = o.last < 0 ? n : o.last + 1;
-  if (o.frames < 1 || o.first < 0 || o.first >= n || end > n || end <= o.first) {
-    return absl::InvalidArgumentError(absl::StrFormat("cannot show %d frames of frames %d..%d of a %d-frame sequence",
-                                                      o.frames, o.first, end - 1, n));
+  if (o.frames < 1) return absl::InvalidArgumentError(absl::StrFormat("cannot show %d frames", o.frames));
+  if (o.first < 0 || o.first >= n) {
+    return absl::InvalidArgumentError(
+        absl::StrFormat("the first frame %d is not in the %d-frame sequence (frames 0..%d)", o.first, n, n - 1));
+  }
+  if (end > n || end <= o.first) {
+    return absl::InvalidArgumentError(absl::StrFormat(
+        "the last frame %d is not in the %d-frame sequence at or after the first (%d)", end - 1, n, o.first));
   }
   std::vector<int> pick;
   for (int i = 0; i < o.frames; ++i) {
