@@ -133,7 +133,7 @@ absl::Status ClusteringOptions::Validate() const {
   if (max_initial_k < 1) return absl::InvalidArgumentError("clustering max_initial_k must be >= 1");
   if (min_members < 1) return absl::InvalidArgumentError("clustering min_members must be >= 1");
   if (max_iterations < 1) return absl::InvalidArgumentError("clustering max_iterations must be >= 1");
-  if (threads < 0 || threads > 256) {
+  if (threads < 0 || threads > 256) {  // TrainerOptions' kMaxTrainingThreads
     return absl::InvalidArgumentError(absl::StrCat("clustering threads must be in 0..256, got ", threads));
   }
   return absl::OkStatus();

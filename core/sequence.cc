@@ -276,12 +276,13 @@ absl::Status ValidateLabelValues(const FrameLabel& label, int width, int height)
                       std::abs(label.head->z_m) <= kMaxHeadM)) {
     return absl::InvalidArgumentError(
         absl::StrCat(what, "head position (", label.head->x_m, ", ", label.head->y_m, ", ", label.head->z_m,
-                     ") m has a coordinate beyond ", kMaxHeadM, " m"));
+                     ") m has a coordinate that is not a finite number within ", kMaxHeadM, " m"));
   }
   if (label.orientation && !(std::abs(label.orientation->yaw_deg) <= kMaxAngleDeg &&
                              std::abs(label.orientation->pitch_deg) <= kMaxAngleDeg &&
                              std::abs(label.orientation->roll_deg) <= kMaxAngleDeg)) {
-    return absl::InvalidArgumentError(absl::StrCat(what, "orientation has an angle beyond ", kMaxAngleDeg, " degrees"));
+    return absl::InvalidArgumentError(
+        absl::StrCat(what, "orientation has an angle that is not a finite number within ", kMaxAngleDeg, " degrees"));
   }
   return absl::OkStatus();
 }
