@@ -170,8 +170,20 @@ int RunRemoteTrain(const FlagParser& flags) {
   if (flags.positionals().empty()) {
     return Fail("train", absl::InvalidArgumentError("give at least one SEQ_DIR"));
   }
+  // The name is required: training publishes a new version that the server swaps in for every
+  // client of that model, so retraining "default" by leaving the flag out would be a surprise.
+  if (!flags.Has("model-name")) {
+    return Fail("train", absl::InvalidArgumentError(
+                             "--model-name NAME is required with --server: the new version of NAME is published "
+                             "and served at once (give --model-name default to retrain the default model)"));
+  }
+  if (flags.Has("out")) {
+    return Fail("train", absl::InvalidArgumentError(
+                             "--out has no effect with --server: the model is published on the server; download "
+                             "it from its repository"));
+  }
   v1::TrainConfig config;
-  config.set_model_name(flags.Get("model-name", "default"));
+  config.set_model_name(flags.Get("model-name"));
   auto size = flags.GetSize("working-size", {0, 0});
   auto grid = flags.GetDouble("grid-px", 0);
   auto bin = flags.GetDouble("depth-bin-m", 0);
@@ -194,9 +206,6 @@ int RunRemoteTrain(const FlagParser& flags) {
   config.set_no_mirror(flags.GetBool("no-mirror"));
   config.set_no_scale_augment(flags.GetBool("no-scale-augment"));
   for (const std::string& s : flags.GetAll("exclude-subject")) config.add_exclude_subjects(s);
-  if (flags.Has("out")) {
-    std::fprintf(stderr, "train: with --server the model is published on the server; --out is ignored\n");
-  }
   auto client = Connect(flags);
   if (!client.ok()) return Fail("train", client.status());
   Progress progress("train");

@@ -33,7 +33,8 @@ flags:
                            and top (default 0.15; 0: the window itself)
   --threads N              worker threads (default: all cores)
   --seed N                 k-means seed (default 1)
-  --server HOST:PORT       train on a headtrackd server instead (sequence dirs are streamed))" HT_REMOTE_SECURITY_USAGE;
+  --server HOST:PORT       train on a headtrackd server instead (sequence dirs are streamed); needs
+                           --model-name NAME, whose new version the server publishes and serves)" HT_REMOTE_SECURITY_USAGE;
 
 int RunTrain(const std::vector<std::string>& args) {
   FlagParser flags;

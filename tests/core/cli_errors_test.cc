@@ -65,5 +65,15 @@ TEST_F(CliErrors, FlagsThatTheLocalOrRemoteModeWouldIgnoreAreRefused) {
   EXPECT_NE(out.find("--token-file needs --server"), std::string::npos) << out;
 }
 
+TEST_F(CliErrors, TrainingOnAServerNeedsAModelNameAndRefusesAnOutputFile) {
+  ScopedTempDir tmp;
+  std::string out;
+  // Both are refused before any connection (nothing listens on port 1).
+  EXPECT_EQ(RunHeadtrack("train --server 127.0.0.1:1 seq", tmp.Sub("log"), &out), 1);
+  EXPECT_NE(out.find("--model-name NAME is required with --server"), std::string::npos) << out;
+  EXPECT_EQ(RunHeadtrack("train --server 127.0.0.1:1 --model-name m --out m.htm seq", tmp.Sub("log"), &out), 1);
+  EXPECT_NE(out.find("--out has no effect with --server"), std::string::npos) << out;
+}
+
 }  // namespace
 }  // namespace headtrack
