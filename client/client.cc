@@ -159,7 +159,7 @@ absl::StatusOr<std::unique_ptr<Client>> Client::Create(const std::string& target
 }
 
 std::shared_ptr<grpc::Channel> Client::NextChannel() {
-  return channels_[next_.fetch_add(1, std::memory_order_relaxed) % channels_.size()];
+  return ring_->Next();
 }
 
 void Client::SetDeadline(grpc::ClientContext* context) const {
@@ -172,7 +172,8 @@ absl::StatusOr<std::unique_ptr<TrackStream>> Client::OpenTrackStream(const v1::S
 
 absl::StatusOr<std::unique_ptr<TrackStream>> Client::OpenTrackStream(const v1::StreamConfig& config,
                                                                      TrackStream::ResponseCallback on_response) {
-  return TrackStream::Open([this] { return NextChannel(); }, options_, config, std::move(on_response));
+  // The ring, not `this`: a stream may outlive its Client.
+  return TrackStream::Open([ring = ring_] { return ring->Next(); }, options_, config, std::move(on_response));
 }
 
 absl::StatusOr<v1::TrackResponse> Client::TrackFrame(const v1::TrackFrameRequest& request) {

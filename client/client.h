@@ -3,7 +3,8 @@
 // plaintext or TLS / mutual TLS, with an optional bearer token on every call (ClientOptions).
 // Depends only on the generated proto, gRPC and Abseil.
 // Thread safety: a Client is thread-safe; every call may come from any thread. A TrackStream has
-// its own rules (track_stream.h).
+// its own rules (track_stream.h) and may outlive the Client that opened it: it shares the
+// Client's channels.
 // Errors: absl statuses with the server's canonical codes (NOT_FOUND unknown model, INVALID_ARGUMENT
 // bad input, RESOURCE_EXHAUSTED a size limit, UNAVAILABLE no server or a failed TLS handshake,
 // DEADLINE_EXCEEDED a deadline, UNAUTHENTICATED a missing or wrong bearer token).
@@ -69,13 +70,22 @@ class Client {
   const ClientOptions& options() const { return options_; }
 
  private:
+  // The channels, taken in turn; shared with the streams, which pick one again on reconnecting.
+  struct ChannelRing {
+    explicit ChannelRing(std::vector<std::shared_ptr<grpc::Channel>> c) : channels(std::move(c)) {}
+    std::shared_ptr<grpc::Channel> Next() {
+      return channels[next.fetch_add(1, std::memory_order_relaxed) % channels.size()];
+    }
+    const std::vector<std::shared_ptr<grpc::Channel>> channels;
+    std::atomic<size_t> next{0};
+  };
+
   Client(std::vector<std::shared_ptr<grpc::Channel>> channels, ClientOptions options)
-      : channels_(std::move(channels)), options_(std::move(options)) {}
+      : ring_(std::make_shared<ChannelRing>(std::move(channels))), options_(std::move(options)) {}
   void SetDeadline(grpc::ClientContext* context) const;
 
-  const std::vector<std::shared_ptr<grpc::Channel>> channels_;
+  const std::shared_ptr<ChannelRing> ring_;
   const ClientOptions options_;
-  std::atomic<size_t> next_{0};
 };
 
 }  // namespace headtrack::client

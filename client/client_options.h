@@ -20,7 +20,9 @@ struct ReconnectOptions {
   // Wait before the first attempt; doubles per failed attempt up to max_backoff.
   absl::Duration initial_backoff = absl::Milliseconds(50);
   absl::Duration max_backoff = absl::Seconds(2);
-  // Consecutive failed attempts before the stream gives up with UNAVAILABLE; 0 never gives up.
+  // Consecutive failed attempts before the stream gives up with UNAVAILABLE; 0 never gives up. An
+  // attempt that connects counts as failed until the new call delivers an answer, so a server
+  // that accepts connections and fails every call is given up on too.
   int max_attempts = 20;
 };
 

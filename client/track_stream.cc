@@ -197,6 +197,7 @@ void TrackStream::ReaderLoop() {
     }
     v1::TrackResponse response;
     while (call->rw->Read(&response)) {
+      failed_attempts_ = 0;
       {
         // The server answers frames in the order this attempt received them, and every attempt
         // starts by re-sending the unanswered frames in order: the answer is for the oldest.
@@ -242,28 +243,41 @@ bool TrackStream::Reconnect(const grpc::Status& why) {
     Deliver(std::move(failed));
     return false;
   }
+  // Attempts that connected but ended before any answer still count as failed, so an endpoint
+  // that accepts connections and fails every call backs off and is given up on in the end.
   absl::Duration backoff = options_.reconnect.initial_backoff;
-  for (int attempt = 1;; ++attempt) {
-    bool cancelled;
-    {
-      // Waits out the backoff unless the stream is cancelled meanwhile.
-      absl::MutexLock lock(&mu_);
-      cancelled = mu_.AwaitWithTimeout(absl::Condition(&cancelled_), backoff);
+  for (int i = 0; i < failed_attempts_; ++i) backoff = std::min(backoff * 2, options_.reconnect.max_backoff);
+  absl::Status last = reason;
+  for (int attempt = failed_attempts_ + 1;; ++attempt) {
+    absl::Status give_up;
+    if (options_.reconnect.max_attempts > 0 && attempt > options_.reconnect.max_attempts) {
+      give_up = absl::UnavailableError(absl::StrCat("gave up reconnecting after ", attempt - 1,
+                                                    " attempts: ", last.message()));
     }
-    absl::StatusOr<std::shared_ptr<Call>> call =
-        cancelled ? absl::CancelledError("the stream was cancelled") : StartCall();
-    backoff = std::min(backoff * 2, options_.reconnect.max_backoff);
-    if (!call.ok()) {
-      const bool give_up =
-          cancelled || (options_.reconnect.max_attempts > 0 && attempt >= options_.reconnect.max_attempts);
-      if (!give_up) continue;
+    absl::StatusOr<std::shared_ptr<Call>> call = absl::UnknownError("not started");
+    if (give_up.ok()) {
+      bool cancelled;
+      {
+        // Waits out the backoff unless the stream is cancelled meanwhile.
+        absl::MutexLock lock(&mu_);
+        cancelled = mu_.AwaitWithTimeout(absl::Condition(&cancelled_), backoff);
+      }
+      backoff = std::min(backoff * 2, options_.reconnect.max_backoff);
+      if (cancelled) {
+        give_up = absl::CancelledError("the stream was cancelled");
+      } else {
+        call = StartCall();
+        if (!call.ok()) {
+          last = call.status();
+          continue;
+        }
+      }
+    }
+    if (!give_up.ok()) {
       std::vector<v1::TrackResponse> failed;
       {
         absl::MutexLock lock(&mu_);
-        failed =
-            FailAllLocked(cancelled ? call.status()
-                                    : absl::UnavailableError(absl::StrCat("gave up reconnecting after ", attempt,
-                                                                          " attempts: ", call.status().message())));
+        failed = FailAllLocked(give_up);
       }
       Deliver(std::move(failed));
       return false;
@@ -272,7 +286,7 @@ bool TrackStream::Reconnect(const grpc::Status& why) {
     std::vector<v1::TrackResponse> given_up;
     std::vector<Pending> resend;
     std::shared_ptr<const v1::TrackRequest> current;
-    bool closing;
+    bool closing, cancel_now;
     // Lock order: the new attempt's write_mu, then mu_. The sender takes write_mu only after
     // releasing mu_, so anything it sends from now on queues behind the re-sends, in order.
     {
@@ -292,6 +306,10 @@ bool TrackStream::Reconnect(const grpc::Status& why) {
         }
         current = config_;
         closing = closing_;
+        // The destructor cancels whatever call_ holds once it has set cancelled_; a call that
+        // comes up after that is cancelled here, so the reader's Read() ends instead of waiting
+        // on a stream nobody will finish.
+        cancel_now = cancelled_;
         call_ = *call;
         ++reconnects_;
       }
@@ -306,6 +324,9 @@ bool TrackStream::Reconnect(const grpc::Status& why) {
       if (current.get() != last_config) (*call)->WriteLocked(*current);
       if (closing) (*call)->WritesDoneLocked();
     }
+    if (cancel_now) (*call)->ctx.TryCancel();
+    // Failed until the new call answers (ReaderLoop resets the count then).
+    failed_attempts_ = attempt;
     // The given-up answers go out before any answer of the new attempt is read.
     Deliver(std::move(given_up));
     return true;

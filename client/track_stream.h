@@ -83,6 +83,8 @@ class TrackStream {
   bool done_ ABSL_GUARDED_BY(mu_) = false;
   absl::Status final_ ABSL_GUARDED_BY(mu_);
   int reconnects_ ABSL_GUARDED_BY(mu_) = 0;
+  // Consecutive reconnection attempts without an answer since; the reader thread's alone.
+  int failed_attempts_ = 0;
   std::thread reader_;
 };
 

@@ -201,6 +201,96 @@ TEST(OperationsTest, ReconnectionLosesAndDuplicatesNoFrameWhenTheServerRestartsM
   }
 }
 
+TEST(OperationsTest, AStreamOutlivesTheClientThatOpenedItAndStillReconnects) {
+  ScratchDir dir;
+  server::ServerOptions options = TestServerOptions(dir.Sub("repo"));
+  auto first = StartTestServer(options);
+  ASSERT_TRUE(first.ok());
+  ASSERT_TRUE((*first)->repository().Publish("m", QuickModel()).ok());
+  options.grpc_address = absl::StrCat("127.0.0.1:", (*first)->grpc_port());
+  client::ClientOptions client_options;
+  client_options.reconnect.initial_backoff = absl::Milliseconds(20);
+  const LabelledSequence& seq = QuickSequences()[0];
+  auto stream = (*client::Client::Create(options.grpc_address, client_options))->OpenTrackStream(ConfigFor(seq, "m"));
+  // The Client is gone; the stream picks its channel again on reconnecting (under ASan, a stream
+  // that read the destroyed Client's channels failed here).
+  ASSERT_TRUE(stream.ok()) << stream.status();
+  ASSERT_TRUE((*stream)->Send(FrameOf(seq, 0)).ok());
+  auto r = (*stream)->Receive();
+  ASSERT_TRUE(r.ok()) << r.status();
+  (*first)->Shutdown();
+  first->reset();
+  auto second = StartTestServer(options);
+  ASSERT_TRUE(second.ok()) << second.status();
+  v1::Frame f = FrameOf(seq, 1);
+  f.set_frame_id(1);
+  ASSERT_TRUE((*stream)->Send(std::move(f)).ok());
+  r = (*stream)->Receive();
+  ASSERT_TRUE(r.ok()) << r.status();
+  EXPECT_EQ(r->frame_id(), 1);
+  EXPECT_FALSE(r->has_error()) << r->error().message();
+  EXPECT_GE((*stream)->reconnects(), 1);
+  EXPECT_TRUE((*stream)->Close().ok());
+}
+
+// A server that accepts every connection and ends every call with UNAVAILABLE, as a proxy
+// without a healthy backend does.
+class AlwaysUnavailable final : public grpc::CallbackGenericService {
+ public:
+  grpc::ServerGenericBidiReactor* CreateReactor(grpc::GenericCallbackServerContext*) override {
+    calls_.fetch_add(1);
+    class Refused : public grpc::ServerGenericBidiReactor {
+     public:
+      Refused() { Finish(grpc::Status(grpc::StatusCode::UNAVAILABLE, "no healthy backend")); }
+      void OnDone() override { delete this; }
+    };
+    return new Refused;
+  }
+  int calls() const { return calls_.load(); }
+
+ private:
+  std::atomic<int> calls_{0};
+};
+
+TEST(OperationsTest, AStreamGivesUpOnAServerThatConnectsButFailsEveryCall) {
+  AlwaysUnavailable service;
+  grpc::ServerBuilder builder;
+  int port = 0;
+  builder.AddListeningPort("127.0.0.1:0", grpc::InsecureServerCredentials(), &port);
+  builder.RegisterCallbackGenericService(&service);
+  std::unique_ptr<grpc::Server> server = builder.BuildAndStart();
+  ASSERT_NE(server, nullptr);
+  client::ClientOptions options;
+  options.reconnect.initial_backoff = absl::Milliseconds(5);
+  options.reconnect.max_backoff = absl::Milliseconds(20);
+  options.reconnect.max_attempts = 4;
+  auto c = client::Client::Create(absl::StrCat("127.0.0.1:", port), options);
+  ASSERT_TRUE(c.ok());
+  auto stream = (*c)->OpenTrackStream(ConfigFor(QuickSequences()[0], "m"));
+  ASSERT_TRUE(stream.ok()) << stream.status();
+  ASSERT_TRUE((*stream)->Send(FrameOf(QuickSequences()[0], 0)).ok());
+  // The frame is answered locally once its re-send fails too.
+  auto r = (*stream)->Receive();
+  ASSERT_TRUE(r.ok()) << r.status();
+  EXPECT_TRUE(r->has_error());
+  // Then the stream gives up after the first call and 4 attempts. Counting only attempts that
+  // could not connect, it reconnected every 5 ms for ever; Close() then ends the wait.
+  std::atomic<bool> ended{false};
+  absl::Status final_status;
+  std::thread waiter([&] {
+    final_status = (*stream)->Receive().status();
+    ended = true;
+  });
+  const bool gave_up = WaitFor([&] { return ended.load(); }, kTimeout);
+  if (!gave_up) (void)(*stream)->Close();
+  waiter.join();
+  EXPECT_TRUE(gave_up) << "the stream was still reconnecting after " << service.calls() << " calls";
+  EXPECT_EQ(final_status.code(), absl::StatusCode::kUnavailable) << final_status;
+  EXPECT_NE(final_status.message().find("gave up reconnecting after 4 attempts"), std::string::npos) << final_status;
+  EXPECT_EQ(service.calls(), 5);
+  server->Shutdown();
+}
+
 // headtrackd as users run it: a bare start (embedded model), the ready line, health, reflection,
 // the CLI, then SIGTERM.
 TEST(OperationsTest, BareHeadtrackdServesTheEmbeddedModelAnswersReflectionAndDrainsOnSigterm) {
