@@ -21,6 +21,18 @@ constexpr double kDegToRad = M_PI / 180.0;
 
 Window Shifted(const Window& w, double dx, double dy) { return Window{w.x0 + dx, w.y0 + dy, w.x1 + dx, w.y1 + dy}; }
 
+// `moved` with each edge that `trained` had on the picture's border (within half a pixel) put back
+// on that border: the representative's head was cut there, so wherever the alignment moves it, the
+// visible head still ends at the border. The left and right edges only when `sides`.
+Window KeepBorderEdges(const Window& trained, Window moved, int cols, int rows, bool sides) {
+  constexpr double kBorderPx = 0.5;
+  if (trained.y0 <= kBorderPx) moved.y0 = 0;
+  if (trained.y1 >= rows - kBorderPx) moved.y1 = rows;
+  if (sides && trained.x0 <= kBorderPx) moved.x0 = 0;
+  if (sides && trained.x1 >= cols - kBorderPx) moved.x1 = cols;
+  return moved;
+}
+
 }  // namespace
 
 absl::Status TrackerOptions::Validate() const {
@@ -199,6 +211,10 @@ absl::StatusOr<TrackResult> Tracker::TrackFrame(const DepthImage& frame, const I
     return result;
   }
 
+  // Starting a track, or keeping one that a near no-head representative doubts, passes the
+  // acquisition rules.
+  const bool acquiring = !was_tracking_ || doubt;
+
   // Candidates: the n best, without those far worse than the best, and without those that cannot
   // correlate within drop_correlation_ratio of the best C before them.
   const float best_d = match.best.front().distance;
@@ -208,6 +224,7 @@ absl::StatusOr<TrackResult> Tracker::TrackFrame(const DepthImage& frame, const I
     double d, c, w;
     int dx, dy;
     Window window;  // the candidate's proposal in working pixels
+    Window free_window;  // the same before KeepBorderEdges
   };
   Scored scored[256];
   int count = 0;
@@ -253,7 +270,9 @@ absl::StatusOr<TrackResult> Tracker::TrackFrame(const DepthImage& frame, const I
         proposal = Window{cx - hw, cy - hh, cx + hw, cy + hh};
       }
     }
-    scored[count++] = Scored{m.representative, m.distance, a.correlation, 0.0, a.dx, a.dy, proposal};
+    const Window free_proposal = proposal;
+    if (options_.keep_border_edges) proposal = KeepBorderEdges(rep.signature.window, proposal, W, H, !acquiring);
+    scored[count++] = Scored{m.representative, m.distance, a.correlation, 0.0, a.dx, a.dy, proposal, free_proposal};
   }
   const Clock::time_point t4 = Clock::now();
   if (detail) detail->best_correlation = best_c;
@@ -276,7 +295,7 @@ absl::StatusOr<TrackResult> Tracker::TrackFrame(const DepthImage& frame, const I
     scored[i].w = w;
     total += w;
   }
-  Window win;
+  Window win, free_win;
   double du = 0, dv = 0, dz = 0, ys = 0, yc = 0, pitch = 0, roll = 0;
   for (int i = 0; i < count; ++i) {
     const double w = scored[i].w / total;
@@ -286,6 +305,10 @@ absl::StatusOr<TrackResult> Tracker::TrackFrame(const DepthImage& frame, const I
     win.y0 += w * scored[i].window.y0;
     win.x1 += w * scored[i].window.x1;
     win.y1 += w * scored[i].window.y1;
+    free_win.x0 += w * scored[i].free_window.x0;
+    free_win.y0 += w * scored[i].free_window.y0;
+    free_win.x1 += w * scored[i].free_window.x1;
+    free_win.y1 += w * scored[i].free_window.y1;
     du += w * r.head_du;
     dv += w * r.head_dv;
     dz += w * r.head_dz_m;
@@ -307,9 +330,6 @@ absl::StatusOr<TrackResult> Tracker::TrackFrame(const DepthImage& frame, const I
                                              mapping_->WorkToInput(reps[dropped[i].rep].signature.window), true});
     }
   };
-  // Starting a track, or keeping one that a near no-head representative doubts, passes the
-  // acquisition rules.
-  const bool acquiring = !was_tracking_ || doubt;
   const double limit = acquiring ? options_.acquire_correlation : options_.lost_correlation;
   if (best_c > limit) {
     finish_lost(TrackStatus::kLost, 0.5 * limit / best_c);
@@ -339,10 +359,15 @@ absl::StatusOr<TrackResult> Tracker::TrackFrame(const DepthImage& frame, const I
       return result;
     }
   }
+  const bool moved_to_border =
+      free_win.x0 != win.x0 || free_win.y0 != win.y0 || free_win.x1 != win.x1 || free_win.y1 != win.y1;
   win = RefineWindow(work_, win, options_.refinement);
+  // The learned offsets are relative to the candidates' own windows, so the 3D centre is taken
+  // from the window they interpolate to before any edge was kept on the border.
+  const Window centre_win = moved_to_border ? RefineWindow(work_, free_win, options_.refinement) : win;
 
   // 3D centre: surface depth in the window plus the learned offset, back-projected.
-  const double u = win.center_x() + du * win.width(), v = win.center_y() + dv * win.height();
+  const double u = centre_win.center_x() + du * centre_win.width(), v = centre_win.center_y() + dv * centre_win.height();
   const std::optional<float> surface = SurfaceDepth(work_, win);
   const double z = (surface ? *surface : signature_.mean_cm / 100.0) + dz;
   Point3 head = BackProject(u, v, z, cfg.working_intrinsics);

@@ -72,6 +72,19 @@ struct TrackerOptions {
   // Rescale each candidate's window by (its surface depth / the test surface depth in the window),
   // so a representative seen nearer or farther proposes a window of the right size.
   bool depth_scaling = false;
+  // A candidate whose trained window lies on the picture's top or bottom border (its head was cut
+  // there) keeps that edge on the border after its alignment shift and depth scaling, instead of
+  // moving it into the picture: the visible part of a head that the border cuts ends there, as its
+  // label does. The left and right borders likewise, but only while a track runs. The 3D centre
+  // is still taken from the window the candidates' own edges give, since their learned offsets
+  // are relative to those. (Choice: on the paper experiment, seeds 1 to 7, with
+  // refinement.reach_picture_border, success at IoU >= 0.7 went from 81.2 to 82.2 % seen and from
+  // 86.8 to 87.2 % unseen; the frames whose head the border cuts from 31.6 to 41.2 % seen and
+  // 32.8 to 37.2 % unseen. The top and bottom alone gave 81.7 and 87.0 %. The sides while starting
+  // a track too gave 82.2 and 87.4 %, but seed 4's seen movies gave 19.7 % of their head-less
+  // frames a window instead of 4.0 %: tracks started on clutter that the side border cuts.
+  // Seeds 8 to 12: 81.1 -> 81.9 % seen, 77.7 -> 79.3 % unseen, no no-head rate moved.)
+  bool keep_border_edges = true;
   // Fewer foreground pixels than this fraction of the working image: status no_person.
   double min_foreground_fraction = 0.02;
   // While tracking, that floor is lowered to this fraction of the previous window's area (0: it is

@@ -146,9 +146,12 @@ Window RefineWindow(const DepthImage& f, const Window& w, const WindowRefinement
   for (int r = runs.first_row(), a, b; r < runs.end_row() && r - runs.first_row() < kMaxRows; ++r) {
     if (!runs.Run(r, &a, &b) || b + 1 - a > o.max_run_widths * width) continue;
     const double left = a - o.edge_margin_px, right = b + 1 + o.edge_margin_px;
-    // A run reaching the picture's border ends there, not at the head's edge.
-    if (a > 0 && left >= left_lo && left < w.x0) lefts[nl++] = left;
-    if (b + 1 < runs.cols() && right <= right_hi && right > w.x1) rights[nr++] = -right;
+    // A run reaching the picture's border ends there: the visible head does too, but the head's
+    // own edge lies beyond it. The border itself is never overshot by the margin.
+    const bool at_left = a == 0, at_right = b + 1 == runs.cols();
+    const double l = at_left ? 0.0 : left, rt = at_right ? runs.cols() : right;
+    if ((!at_left || o.reach_picture_border) && l >= left_lo && l < w.x0) lefts[nl++] = l;
+    if ((!at_right || o.reach_picture_border) && rt <= right_hi && rt > w.x1) rights[nr++] = -rt;
   }
   Window out = w;
   if (nl > 0) out.x0 = RankedSmallest(lefts, nl, o.outlier_rank);

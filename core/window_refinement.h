@@ -50,12 +50,19 @@ struct WindowRefinementOptions {
   // Each side is the outermost but `outlier_rank` of the rows that see one, so that a single
   // noisy pixel beside the head does not move it (0: the outermost).
   int outlier_rank = 1;
+  // A run that reaches the picture's left or right border is a head that the border cuts: the
+  // visible head ends there, so that side may move out to the border (within grow_fraction), as a
+  // label clipped to the picture does. Off: such runs move no side. (Choice: on the paper
+  // experiment, seeds 1 to 7, success at IoU >= 0.7 went from 81.0 to 81.2 % seen and 86.6 to
+  // 86.8 % unseen, and the seen no-head windows from 2.1 to 1.9 %; no seed lost.)
+  bool reach_picture_border = true;
 };
 
 // Returns `w` with its left and right edges moved outward to the silhouette of the head under the
 // window's centre. `foreground` is the segmented working image (0 = background). A side without a
-// usable silhouette edge (no foreground under the centre column, a run that reaches the picture's
-// border or lies beyond the allowed movement) stays where it is; the top and bottom always do.
+// usable silhouette edge (no foreground under the centre column, a run that lies beyond the allowed
+// movement, or one that reaches the picture's border without reach_picture_border) stays where it
+// is; the top and bottom always do.
 Window RefineWindow(const DepthImage& foreground, const Window& w, const WindowRefinementOptions& options);
 
 // The rows RefineWindow reads (the window's top `side_rows_fraction`), by what the run of head

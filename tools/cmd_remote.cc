@@ -104,7 +104,7 @@ int RunRemoteTrack(const FlagParser& flags) {
                                "--", f, " is not available with --server (the server uses its default)")));
     }
   }
-  for (const char* f : {"no-static-scene", "no-proposal"}) {
+  for (const char* f : {"no-static-scene", "no-proposal", "no-border-edges"}) {
     if (flags.GetBool(f)) {
       return Fail("track", absl::InvalidArgumentError(absl::StrCat(
                                "--", f, " is not available with --server (the server uses its default)")));

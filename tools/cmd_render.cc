@@ -25,11 +25,12 @@ flags:
   --first F       first frame to consider (default 0)
   --last L        last frame to consider (default: the sequence's last)
   --scale S       pixels per working pixel (default 4)
-  --smoothing, --mode M, --candidates N, --drop-ratio R, --no-static-scene, --no-proposal   as for `headtrack track`)";
+  --smoothing, --mode M, --candidates N, --drop-ratio R, --no-static-scene, --no-proposal,
+  --no-border-edges   as for `headtrack track`)";
 
 int RunRender(const std::vector<std::string>& args) {
   FlagParser flags;
-  flags.Value("model").Value("out").Value("frames").Value("first").Value("last").Value("scale").Value("mode").Value("candidates").Value("drop-ratio").Bool("smoothing").Bool("no-static-scene").Bool("no-proposal");
+  flags.Value("model").Value("out").Value("frames").Value("first").Value("last").Value("scale").Value("mode").Value("candidates").Value("drop-ratio").Bool("smoothing").Bool("no-static-scene").Bool("no-proposal").Bool("no-border-edges");
   if (auto s = flags.Parse(args); !s.ok()) return Usage("render", std::string(s.message()), kUsage);
   if (!flags.Has("model") || !flags.Has("out")) return Usage("render", "--model and --out are required", kUsage);
   if (flags.positionals().size() != 1) return Usage("render", "give exactly one SEQ_DIR", kUsage);

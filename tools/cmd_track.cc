@@ -37,11 +37,14 @@ flags:
                         tracked head): keep candidates on it, and leave it in the picture when
                         starting a track
   --no-proposal         start tracks as the paper does, matching without a window term, instead
-                        of with a head-sized window on the top of the foreground)" HT_REMOTE_SECURITY_USAGE;
+                        of with a head-sized window on the top of the foreground
+  --no-border-edges     let the alignment move a candidate's window edge off the picture's
+                        border, and a silhouette that reaches the border move no side, instead
+                        of ending the window of a head that the border cuts on the border)" HT_REMOTE_SECURITY_USAGE;
 
 int RunTrack(const std::vector<std::string>& args) {
   FlagParser flags;
-  flags.Value("model").Value("out").Value("server").Value("model-name").Value("mode").Value("candidates").Value("drop-ratio").Bool("smoothing").Bool("no-static-scene").Bool("no-proposal");
+  flags.Value("model").Value("out").Value("server").Value("model-name").Value("mode").Value("candidates").Value("drop-ratio").Bool("smoothing").Bool("no-static-scene").Bool("no-proposal").Bool("no-border-edges");
   DeclareRemoteSecurityFlags(flags);
   if (auto s = flags.Parse(args); !s.ok()) return Usage("track", std::string(s.message()), kUsage);
   if (!flags.Has("out")) return Usage("track", "--out RESULTS.csv is required", kUsage);

@@ -9,6 +9,10 @@ absl::StatusOr<TrackerOptions> TrackerOptionsFromFlags(const FlagParser& flags) 
   o.smoothing = flags.GetBool("smoothing");
   o.static_scene.enabled = !flags.GetBool("no-static-scene");
   if (flags.GetBool("no-proposal")) o.acquire_proposal_head_width_m = 0;
+  if (flags.GetBool("no-border-edges")) {
+    o.keep_border_edges = false;
+    o.refinement.reach_picture_border = false;
+  }
   const std::string mode = flags.Get("mode", "full");
   if (mode == "full") {
     o.mode = InterpolationMode::kFull;

@@ -1,6 +1,6 @@
 // Tests the `headtrack track` command's tracker flags end to end: a quick simulated movie, a model
 // trained on it, the --candidates and --drop-ratio values it accepts and refuses, --no-static-scene
-// and --no-proposal.
+// --no-proposal and --no-border-edges.
 #include <string>
 
 #include "core/file_util.h"
@@ -113,4 +113,37 @@ TEST_F(TrackCommand, StartsTracksWithoutTheHeadProposalUnderNoProposalAndRefuses
 }
 
 }  // namespace
+TEST_F(TrackCommand, LetsWindowEdgesLeaveThePicturesBorderUnderNoBorderEdgesAndRefusesItWithAServer) {
+  // The quick preset's first movie has its person's head cut by the picture's border on some
+  // frames, where the two settings give other windows.
+  ScopedTempDir tmp;
+  const std::string log = tmp.Sub("log.txt");
+  std::string out;
+  ASSERT_EQ(RunHeadtrack("simulate --preset quick --out " + tmp.Sub("movies"), log), 0) << io_test::ReadFileBytes(log);
+  const std::string movie = tmp.Sub("movies/seq00_s01"), model = tmp.Sub("model.htm");
+  ASSERT_EQ(RunHeadtrack("train --out " + model + " " + tmp.Sub("movies/seq00_s01") + " " + tmp.Sub("movies/seq01_s02") +
+                             " " + tmp.Sub("movies/seq02_s03"),
+                         log),
+            0)
+      << io_test::ReadFileBytes(log);
+  ASSERT_EQ(RunHeadtrack("track --model " + model + " --out " + tmp.Sub("free.csv") + " --no-border-edges " + movie,
+                         log, &out),
+            0)
+      << out;
+  ASSERT_EQ(RunHeadtrack("track --model " + model + " --out " + tmp.Sub("border.csv") + " " + movie, log, &out), 0)
+      << out;
+  EXPECT_NE(io_test::ReadFileBytes(tmp.Sub("free.csv")), io_test::ReadFileBytes(tmp.Sub("border.csv")));
+  ASSERT_EQ(RunHeadtrack("render --model " + model + " --out " + tmp.Sub("free.png") + " --no-border-edges " + movie,
+                         log, &out),
+            0)
+      << out;
+  EXPECT_TRUE(PathExists(tmp.Sub("free.png")));
+
+  EXPECT_NE(RunHeadtrack("track --server 127.0.0.1:1 --out " + tmp.Sub("bad.csv") + " --no-border-edges " + movie, log,
+                         &out),
+            0);
+  EXPECT_NE(out.find("--no-border-edges is not available with --server"), std::string::npos) << out;
+  EXPECT_FALSE(PathExists(tmp.Sub("bad.csv")));
+}
+
 }  // namespace headtrack

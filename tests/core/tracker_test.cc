@@ -561,6 +561,91 @@ TEST(Tracker, StartsATrackCutByThePicturesEdgeOnlyOnACloseMatch) {
   EXPECT_FALSE(o.Validate().ok());
 }
 
+// One representative whose head the picture's border cut when it was trained: its window lies on
+// the border (within half a pixel), and its patch is that head, an 8x8 block at 1.0 m. The test
+// frame holds the same block `shift` pixels farther from the border, so the alignment moves the
+// candidate by `shift` (C = 0 there).
+struct BorderCase {
+  DepthImage frame = DepthImage::Zero(kSize, kSize);
+  std::shared_ptr<const Model> model;
+};
+Patch Block8(int x0, int y0) {
+  Patch p;
+  p.x0 = x0;
+  p.y0 = y0;
+  p.width = p.height = 8;
+  p.depth_m.assign(64, 1.0f);
+  return p;
+}
+BorderCase TopBorderCase(int shift) {
+  BorderCase b;
+  b.frame.block(shift, 4, 8, 8).setConstant(1.0f);
+  b.model = MakeModel({Rep(100.f, Window{4, 0.3, 12, 8}, Block8(4, 0))});
+  return b;
+}
+BorderCase LeftBorderCase(int shift) {
+  BorderCase b;
+  b.frame.block(4, shift, 8, 8).setConstant(1.0f);
+  b.model = MakeModel({Rep(100.f, Window{0.3, 4, 8, 12}, Block8(0, 4))});
+  return b;
+}
+TrackerOptions BorderOptions(bool keep) {
+  TrackerOptions o = HandOptions(InterpolationMode::kFull);
+  o.align_radius_px = 2;
+  o.subpixel = false;
+  o.keep_border_edges = keep;
+  return o;
+}
+
+TEST(Tracker, ACandidateCutByThePicturesTopKeepsItsTopOnTheBorderWhereverItsAlignmentMovesIt) {
+  // Trained 0.3 px from the top and aligned 2 px down onto the block: without the rule the top
+  // lands at 2.3, with it at 0.
+  const BorderCase b = TopBorderCase(2);
+  Tracker kept(b.model, BorderOptions(true)), free(b.model, BorderOptions(false));
+  TrackDetail detail;
+  auto on = kept.Track(b.frame, kK, 0, &detail);
+  ASSERT_TRUE(on.ok()) << on.status();
+  ASSERT_EQ(on->status, TrackStatus::kTracking);
+  ASSERT_NEAR(detail.best_correlation, 0.0, 1e-6);  // aligned exactly onto the block
+  auto off = free.Track(b.frame, kK);
+  ASSERT_TRUE(off.ok()) << off.status();
+  ASSERT_EQ(off->status, TrackStatus::kTracking);
+  EXPECT_DOUBLE_EQ(off->window.y0, 2.3);
+  EXPECT_DOUBLE_EQ(on->window.y0, 0.0);
+  // Only the edge on the border moves.
+  EXPECT_DOUBLE_EQ(on->window.y1, off->window.y1);
+  EXPECT_DOUBLE_EQ(on->window.x0, off->window.x0);
+  EXPECT_DOUBLE_EQ(on->window.x1, off->window.x1);
+  // The 3D centre comes from the window before the edge was kept: the learned offsets belong to it.
+  ASSERT_TRUE(on->head.has_value() && off->head.has_value());
+  EXPECT_DOUBLE_EQ(on->head->y_m, off->head->y_m);
+  EXPECT_DOUBLE_EQ(on->head->z_m, off->head->z_m);
+}
+
+TEST(Tracker, ACandidateCutByThePicturesSideKeepsItsSideOnTheBorderOnlyWhileATrackRuns) {
+  const BorderCase b = LeftBorderCase(2);
+  // Starting a track: the side moves with the alignment (to 2.3), as the edge of clutter that the
+  // border cuts would.
+  Tracker starting(b.model, BorderOptions(true));
+  auto first = starting.Track(b.frame, kK);
+  ASSERT_TRUE(first.ok()) << first.status();
+  ASSERT_EQ(first->status, TrackStatus::kTracking);
+  EXPECT_DOUBLE_EQ(first->window.x0, 2.3);
+  // The next frame of the same track keeps it on the border.
+  auto second = starting.Track(b.frame, kK);
+  ASSERT_TRUE(second.ok()) << second.status();
+  ASSERT_EQ(second->status, TrackStatus::kTracking);
+  EXPECT_DOUBLE_EQ(second->window.x0, 0.0);
+  EXPECT_DOUBLE_EQ(second->window.x1, first->window.x1);
+  // Without the rule it moves with the alignment on every frame.
+  Tracker free(b.model, BorderOptions(false));
+  ASSERT_TRUE(free.Track(b.frame, kK).ok());
+  auto again = free.Track(b.frame, kK);
+  ASSERT_TRUE(again.ok()) << again.status();
+  ASSERT_EQ(again->status, TrackStatus::kTracking);
+  EXPECT_DOUBLE_EQ(again->window.x0, 2.3);
+}
+
 TEST(Tracker, ReportsLostWhenNothingLiesUnderTheWindowsCentreColumn) {
   // The block with column 7 (the window's centre column) emptied: the window's upper rows have
   // no foreground there.

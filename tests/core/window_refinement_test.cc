@@ -71,12 +71,30 @@ TEST(WindowRefinement, OneNoisyPixelBesideTheHeadDoesNotMoveTheSide) {
   EXPECT_DOUBLE_EQ(RefineWindow(f, in, outermost).x0, 9.0);
 }
 
-TEST(WindowRefinement, ARunReachingThePicturesBorderMovesNoSide) {
-  // The head touches the left border (columns 0..5): only the right side moves, to 6.
+TEST(WindowRefinement, AHeadCutByThePicturesBorderReachesTheBorder) {
+  // The head touches the left border (columns 0..5): the left side moves out to the border, 0
+  // (0.5 away, within 0.35 * 4.5), and the right side to 6. The edge margin never passes the
+  // border.
   DepthImage f = DepthImage::Zero(32, 32);
   f.block(6, 0, 12, 6).setConstant(1.0f);
-  const Window w = RefineWindow(f, Window{0.5, 6.0, 5.0, 18.0}, WindowRefinementOptions{});
-  ExpectWindow(w, 0.5, 6.0, 6.0, 18.0);
+  const Window in{0.5, 6.0, 5.0, 18.0};
+  ExpectWindow(RefineWindow(f, in, WindowRefinementOptions{}), 0.0, 6.0, 6.0, 18.0);
+  WindowRefinementOptions margin;
+  margin.edge_margin_px = 0.5;
+  ExpectWindow(RefineWindow(f, in, margin), 0.0, 6.0, 6.5, 18.0);
+  // The same at the right border (columns 26..31).
+  DepthImage g = DepthImage::Zero(32, 32);
+  g.block(6, 26, 12, 6).setConstant(1.0f);
+  ExpectWindow(RefineWindow(g, Window{27.0, 6.0, 31.5, 18.0}, WindowRefinementOptions{}), 26.0, 6.0, 32.0, 18.0);
+}
+
+TEST(WindowRefinement, WithoutReachPictureBorderARunReachingTheBorderMovesNoSide) {
+  // As above, but runs that reach the border are ignored: only the right side moves, to 6.
+  DepthImage f = DepthImage::Zero(32, 32);
+  f.block(6, 0, 12, 6).setConstant(1.0f);
+  WindowRefinementOptions o;
+  o.reach_picture_border = false;
+  ExpectWindow(RefineWindow(f, Window{0.5, 6.0, 5.0, 18.0}, o), 0.5, 6.0, 6.0, 18.0);
 }
 
 TEST(WindowRefinement, TheEdgeMarginMovesBothSidesOutward) {
