@@ -317,10 +317,33 @@ float CorrelationBelow(const CorrelationFrame& frame, const Patch& stored, doubl
     total += prepared->inside_tail;
     return total / n;
   }
-  // The part of the shifted patch that lies inside the image; outside it the image counts as 0, so
-  // those stored pixels contribute inv_j * value each.
+  // The part of the shifted patch that lies inside the image.
   const int c0 = std::max(0, -x0), c1 = std::min(stored.width, cols - x0);
   const int r0 = std::max(0, -y0), r1 = std::min(stored.height, rows - y0);
+  const int n_in = std::max(0, c1 - c0) * std::max(0, r1 - r0);
+  if (n_in < n && n_in >= kMinInsideFraction * n) {
+    // Mostly inside: compare that part alone, each side normalized by its own mean there.
+    double stored_in = 0;
+    for (int r = r0; r < r1; ++r) {
+      const float* pj = stored.depth_m.data() + r * stored.width;
+      for (int c = c0; c < c1; ++c) stored_in += pj[c];
+    }
+    if (stored_in <= 0) return kNoCorrelation;
+    const float in_i = static_cast<float>(n_in / sum_i), in_j = static_cast<float>(n_in / stored_in);
+    const double in_limit = static_cast<double>(bound) * n_in;
+    float total = 0.f;
+    for (int k = 0; k < stored.height; ++k) {
+      const int r = PatchRowOrder(stored.height, k);
+      if (r < r0 || r >= r1) continue;
+      const float* pi = image.data() + static_cast<Eigen::Index>(y0 + r) * cols + x0;
+      const float* pj = stored.depth_m.data() + r * stored.width;
+      total += RowTerms(pi + c0, pj + c0, c1 - c0, in_i, in_j, nullptr);
+      if (total >= in_limit) return kAbandoned;
+    }
+    return total / n_in;
+  }
+  // Mostly outside: there the image counts as 0, so those stored pixels contribute inv_j * value
+  // each.
   float total = 0.f, overlap_stored = 0.f;
   for (int k = 0; k < stored.height && c1 > c0; ++k) {
     const int r = PatchRowOrder(stored.height, k);
@@ -382,6 +405,30 @@ float PatchCorrelationAtScalar(const DepthImage& image, const Patch& stored, int
     }
   }
   if (sum_i <= 0 || sum_j <= 0) return kNoCorrelation;
+  auto inside = [&](int r, int c) {
+    const int y = y0 + r, x = x0 + c;
+    return x >= 0 && y >= 0 && x < cols && y < rows;
+  };
+  int n_in = 0;
+  double stored_in = 0;
+  for (int r = 0; r < stored.height; ++r) {
+    for (int c = 0; c < stored.width; ++c) {
+      if (!inside(r, c)) continue;
+      ++n_in;
+      stored_in += stored.depth_m[r * stored.width + c];
+    }
+  }
+  if (n_in < n && n_in >= kMinInsideFraction * n) {
+    if (stored_in <= 0) return kNoCorrelation;
+    double total = 0;
+    for (int r = 0; r < stored.height; ++r) {
+      for (int c = 0; c < stored.width; ++c) {
+        if (!inside(r, c)) continue;
+        total += std::abs(at(r, c) * (n_in / sum_i) - stored.depth_m[r * stored.width + c] * (n_in / stored_in));
+      }
+    }
+    return static_cast<float>(total / n_in);
+  }
   double total = 0;
   for (int r = 0; r < stored.height; ++r) {
     for (int c = 0; c < stored.width; ++c) {

@@ -54,8 +54,17 @@ class CorrelationFrame {
   std::vector<double> table_;  // (rows+1) x (cols+1)
 };
 
-// The same with the stored patch shifted by (dx, dy) pixels over `image`; image pixels outside the
-// frame count as background.
+// The same with the stored patch shifted by (dx, dy) pixels over `image`. When part of the shifted
+// patch lies outside the frame but at least kMinInsideFraction of its pixels lie inside, C compares
+// the inside part alone, each side divided by its own mean there (the sums and W_j over those
+// pixels only): a head that the picture's border cuts more than the stored one was cut is compared
+// on what the picture shows of it. With less inside, image pixels outside the frame count as
+// background. (Choice: on the paper experiment, seeds 1 to 7, against background everywhere
+// outside, success at IoU >= 0.7 went from 82.2 to 82.4 % seen and 87.2 to 87.6 % unseen, and the
+// unseen frames whose head the border cuts from 37.2 to 43.5 %; the seen no-head windows from 1.9
+// to 2.0 %. Seeds 8 to 12: seen 81.9 -> 82.3 %, unseen 79.3 % both. Fractions of 0.5, 0.6 and 0.8
+// gave 86.9, 87.4 and 87.4 % unseen, with 2.7, 2.2 and 1.9 % no-head windows.)
+inline constexpr double kMinInsideFraction = 0.7;
 float PatchCorrelationAt(const DepthImage& image, const Patch& stored, int dx, int dy);
 // The order in which the correlations below add up a patch of `height` rows: the k-th row added
 // (0 <= k < height). Blocks of four rows from the bottom up, each block's rows top down, then the

@@ -103,6 +103,21 @@ TEST(Correlation, ShiftedPatchCountsPixelsOutsideTheFrameAsBackground) {
   EXPECT_FLOAT_EQ(PatchCorrelationAt(full, p, 1, 0), 1.0f);
 }
 
+TEST(Correlation, AShiftedPatchMostlyInsideTheFrameIsComparedOnItsInsidePartAlone) {
+  DepthImage row(1, 4);
+  row << 1, 2, 3, 4;
+  const Patch p = MakePatch(0, 0, 4, 1, {2, 4, 6, 8});
+  // Shifted by (1, 0): 3 of its 4 pixels (0.75, at least kMinInsideFraction) lie inside. Image
+  // (2, 3, 4) over mean 3 against stored (2, 4, 6) over mean 4: N_i = (2/3, 1, 4/3), N_j = (1/2, 1,
+  // 3/2), C = (1/6 + 0 + 1/6) / 3 = 1/9. (With the outside pixel as background it would be 0.8.)
+  EXPECT_NEAR(PatchCorrelationAt(row, p, 1, 0), 1.0f / 9, 1e-6);
+  EXPECT_NEAR(PatchCorrelationAtScalar(row, p, 1, 0), 1.0f / 9, 1e-6);
+  // Shifted by (2, 0): only half inside, so the outside counts as background. Image (3, 4, 0, 0)
+  // over mean 7/4: N_i = (12/7, 16/7, 0, 0) against N_j = (2, 4, 6, 8) / 5: C = 1.4.
+  EXPECT_NEAR(PatchCorrelationAt(row, p, 2, 0), 1.4f, 1e-5);
+  EXPECT_NEAR(PatchCorrelationAtScalar(row, p, 2, 0), 1.4f, 1e-5);
+}
+
 TEST(Correlation, AlignPatchFindsAKnownShift) {
   const Patch p = CutPatch(Bump(5, 5), Window{1, 1, 10, 10});
   const DepthImage moved = Bump(7, 4);  // the bump moved by (+2, -1)
@@ -444,6 +459,24 @@ TEST(Correlation, SearchesGivenAPatchsStatsReturnExactlyWhatTheyReturnWithoutThe
 namespace headtrack {
 namespace {
 
+// When the shifted patch lies partly outside the image but kMinInsideFraction of it inside, the
+// inside part alone is compared: its pixel count, and the stored values' sum over it (row-major,
+// in double, as the kernel adds them). False, leaving both as they are, otherwise.
+bool CroppedPart(const DepthImage& image, const Patch& stored, int dx, int dy, int* n_in, double* stored_in) {
+  const int cols = static_cast<int>(image.cols()), rows = static_cast<int>(image.rows());
+  const int x0 = stored.x0 + dx, y0 = stored.y0 + dy, n = stored.width * stored.height;
+  const int c0 = std::max(0, -x0), c1 = std::min(stored.width, cols - x0);
+  const int r0 = std::max(0, -y0), r1 = std::min(stored.height, rows - y0);
+  const int count = std::max(0, c1 - c0) * std::max(0, r1 - r0);
+  if (!(count < n && count >= kMinInsideFraction * n)) return false;
+  *n_in = count;
+  *stored_in = 0;
+  for (int r = r0; r < r1; ++r) {
+    for (int c = c0; c < c1; ++c) *stored_in += stored.depth_m[r * stored.width + c];
+  }
+  return true;
+}
+
 // PatchCorrelationAt as it was, a `#pragma omp simd` reduction per row (with its rows now added in
 // PatchRowOrder). Its summation order within a row is the compiler's; with GCC on x86-64 (SSE) it
 // is the order the kernel spells out, so there the two must agree bit for bit.
@@ -455,7 +488,11 @@ float PatchCorrelationAtBefore(const CorrelationFrame& frame, const Patch& store
   const int x0 = stored.x0 + dx, y0 = stored.y0 + dy;
   const double sum_i = frame.SumIn(x0, y0, x0 + stored.width, y0 + stored.height);
   if (sum_i <= 0 || stored_sum <= 0) return kNoCorrelation;
-  const float inv_i = static_cast<float>(n / sum_i), inv_j = static_cast<float>(n / stored_sum);
+  int n_in = n;
+  double stored_in = stored_sum;
+  const bool cropped = CroppedPart(image, stored, dx, dy, &n_in, &stored_in);
+  if (cropped && stored_in <= 0) return kNoCorrelation;
+  const float inv_i = static_cast<float>(n_in / sum_i), inv_j = static_cast<float>(n_in / stored_in);
   const int c0 = std::max(0, -x0), c1 = std::min(stored.width, cols - x0);
   const int r0 = std::max(0, -y0), r1 = std::min(stored.height, rows - y0);
   float total = 0.f, overlap_stored = 0.f;
@@ -473,6 +510,7 @@ float PatchCorrelationAtBefore(const CorrelationFrame& frame, const Patch& store
     total += row_total;
     overlap_stored += row_stored;
   }
+  if (cropped) return total / n_in;
   total += inv_j * std::max(0.f, static_cast<float>(stored_sum) - overlap_stored);
   return total / n;
 }
@@ -492,7 +530,11 @@ float PatchCorrelationAtInLaneOrder(const DepthImage& image, const Patch& stored
   }
   for (const float v : stored.depth_m) stored_sum += v;
   if (sum_i <= 0 || stored_sum <= 0) return kNoCorrelation;
-  const float inv_i = static_cast<float>(n / sum_i), inv_j = static_cast<float>(n / stored_sum);
+  int n_in = n;
+  double stored_in = stored_sum;
+  const bool cropped = CroppedPart(image, stored, dx, dy, &n_in, &stored_in);
+  if (cropped && stored_in <= 0) return kNoCorrelation;
+  const float inv_i = static_cast<float>(n_in / sum_i), inv_j = static_cast<float>(n_in / stored_in);
   const int c0 = std::max(0, -x0), c1 = std::min(stored.width, cols - x0);
   const int r0 = std::max(0, -y0), r1 = std::min(stored.height, rows - y0);
   float total = 0.f, overlap_stored = 0.f;
@@ -511,6 +553,7 @@ float PatchCorrelationAtInLaneOrder(const DepthImage& image, const Patch& stored
     total += (((lane[0] + 0.f) + lane[1]) + lane[2]) + lane[3];
     overlap_stored += (((lane_stored[0] + 0.f) + lane_stored[1]) + lane_stored[2]) + lane_stored[3];
   }
+  if (cropped) return total / n_in;
   total += inv_j * std::max(0.f, static_cast<float>(stored_sum) - overlap_stored);
   return total / n;
 }
@@ -536,7 +579,7 @@ TEST(Correlation, RowsAreAddedInBlocksOfFourFromTheBottomUpThenTheTopRowsBottomU
 
 TEST(Correlation, KernelSumsInTheDocumentedLaneOrderBitForBitOnRandomPatchesAndShifts) {
   std::mt19937 rng(5);
-  int inside = 0, clipped = 0;
+  int inside = 0, clipped = 0, cropped = 0;
   for (int trial = 0; trial < 3000; ++trial) {
     const AlignmentCase k = RandomAlignmentCase(&rng, trial);
     Patch p = k.patch;
@@ -560,6 +603,9 @@ TEST(Correlation, KernelSumsInTheDocumentedLaneOrderBitForBitOnRandomPatchesAndS
     EXPECT_TRUE(SameBits(a.correlation, want)) << "trial " << trial << ": " << a.correlation << " vs " << want;
     const bool in = moved.x0 >= 0 && moved.y0 >= 0 && moved.x0 + p.width <= 48 && moved.y0 + p.height <= 40;
     (in ? inside : clipped) += 1;
+    int n_in = 0;
+    double stored_in = 0;
+    cropped += CroppedPart(k.image, p, dx, dy, &n_in, &stored_in);
 #if defined(__GNUC__) && !defined(__clang__) && defined(__SSE2__)
     EXPECT_TRUE(SameBits(PatchCorrelationAtBefore(frame, p, stored_sum, dx, dy), want)) << "trial " << trial;
 #endif
@@ -567,6 +613,7 @@ TEST(Correlation, KernelSumsInTheDocumentedLaneOrderBitForBitOnRandomPatchesAndS
   }
   EXPECT_GT(inside, 1000);
   EXPECT_GT(clipped, 100);
+  EXPECT_GT(cropped, 50);  // of the clipped, those compared on their inside part
 }
 
 }  // namespace
