@@ -172,6 +172,22 @@ void ModelRepository::NotifyChange() {
   if (fn) fn();
 }
 
+bool ModelRepository::RetireBeyondMaxVersions(std::map<int64_t, Version>* versions, int max_versions) {
+  if (max_versions <= 0) return false;
+  std::vector<int64_t> drop;
+  int kept = 0;
+  for (auto it = versions->rbegin(); it != versions->rend(); ++it) {
+    if (it->second.state != ModelState::kAvailable) continue;
+    if (kept < max_versions) {
+      ++kept;
+    } else {
+      drop.push_back(it->first);
+    }
+  }
+  for (int64_t version : drop) Retire(versions, version);
+  return !drop.empty();
+}
+
 void ModelRepository::Retire(std::map<int64_t, Version>* versions, int64_t version) {
   auto it = versions->find(version);
   if (it == versions->end()) return;
@@ -239,22 +255,8 @@ absl::Status ModelRepository::PollModel(const std::string& name) {
     wanted.erase(wanted.begin(), wanted.end() - options_.max_versions);
   }
   bool changed = false;
-  // Retire disk versions that are gone or no longer wanted first, then load the new ones.
-  {
-    absl::MutexLock lock(&mu_);
-    auto it = models_.find(name);
-    if (it != models_.end()) {
-      std::vector<int64_t> drop;
-      for (const auto& [version, v] : it->second.versions) {
-        if (v.from_disk && v.state != ModelState::kUnloading &&
-            !std::binary_search(wanted.begin(), wanted.end(), version)) {
-          drop.push_back(version);
-        }
-      }
-      for (int64_t version : drop) Retire(&it->second.versions, version);
-      changed = !drop.empty();
-    }
-  }
+  // Load the new versions first, then retire: a newest version that fails to load (corrupt, or
+  // still being copied in) must not have pushed an older one out of max_versions.
   for (int64_t version : wanted) {
     const std::string path = JoinPath(JoinPath(model_dir, absl::StrCat(version)), kModelFileName);
     const std::string stamp = FileStamp(path);
@@ -270,6 +272,7 @@ absl::Status ModelRepository::PollModel(const std::string& name) {
       Version& v = entry.versions[version];
       if (v.state != ModelState::kAvailable) v.state = ModelState::kLoading;
       v.from_disk = true;
+      entry.next_version = std::max(entry.next_version, version + 1);
     }
     absl::StatusOr<std::shared_ptr<const Model>> loaded = Model::Load(path);
     if (metrics_ != nullptr) metrics_->CountModelLoad(loaded.ok());
@@ -286,6 +289,25 @@ absl::Status ModelRepository::PollModel(const std::string& name) {
       v.error = std::string(loaded.status().message());
     }
     changed = true;
+  }
+  // Retire the disk versions that are gone, failed ones that fell out of the newest max_versions,
+  // and available ones beyond the newest max_versions that are available.
+  {
+    absl::MutexLock lock(&mu_);
+    auto it = models_.find(name);
+    if (it != models_.end()) {
+      std::vector<int64_t> drop;
+      for (const auto& [version, v] : it->second.versions) {
+        if (!v.from_disk || v.state == ModelState::kUnloading) continue;
+        if (!std::binary_search(on_disk.begin(), on_disk.end(), version) ||
+            (v.state != ModelState::kAvailable && !std::binary_search(wanted.begin(), wanted.end(), version))) {
+          drop.push_back(version);
+        }
+      }
+      for (int64_t version : drop) Retire(&it->second.versions, version);
+      if (!drop.empty()) changed = true;
+      if (RetireBeyondMaxVersions(&it->second.versions, options_.max_versions)) changed = true;
+    }
   }
   if (changed) NotifyChange();
   return absl::OkStatus();
@@ -345,7 +367,7 @@ absl::StatusOr<int64_t> ModelRepository::Publish(const std::string& name, std::s
   {
     absl::ReaderMutexLock lock(&mu_);
     auto it = models_.find(name);
-    if (it != models_.end() && !it->second.versions.empty()) version = it->second.versions.rbegin()->first + 1;
+    if (it != models_.end()) version = it->second.next_version;
   }
   std::string stamp;
   if (!options_.root.empty()) {
@@ -390,11 +412,13 @@ absl::StatusOr<int64_t> ModelRepository::Publish(const std::string& name, std::s
     absl::MutexLock lock(&mu_);
     Entry& entry = models_[name];
     entry.unloaded_by_request = false;
+    entry.next_version = std::max(entry.next_version, version + 1);
     Version& v = entry.versions[version];
     v.state = ModelState::kAvailable;
     v.model = std::move(model);
     v.from_disk = !options_.root.empty();
     v.file_stamp = stamp;
+    if (options_.root.empty()) RetireBeyondMaxVersions(&entry.versions, options_.max_versions);
   }
   if (!options_.root.empty()) HT_RETURN_IF_ERROR(PollModel(name));  // applies max_versions
   NotifyChange();

@@ -55,7 +55,9 @@ struct ServedModel {
 struct RepositoryOptions {
   // Directory of the repository; empty keeps models in memory only (Poll() does nothing).
   std::string root;
-  // Only the highest this many versions of a model are loaded; 0 loads every version.
+  // Only the highest this many available versions of a model are kept (loaded from disk or
+  // published in memory); 0 keeps every version. A poll loads only the highest this many on disk,
+  // and a version that fails to load does not count, so it never retires an older available one.
   int max_versions = 3;
 };
 
@@ -77,11 +79,12 @@ class ModelRepository {
   // Every available (model, version).
   std::vector<std::pair<std::string, int64_t>> AvailableVersions() const;
 
-  // Scans the root once: loads new versions (and failed ones whose file changed), unloads versions
-  // whose directory vanished or that fell out of max_versions. A failed load leaves the other
-  // versions serving and marks that version kFailed. Only numbered directories are versions: a
-  // publisher's ".tmp-*" directory is never loaded, and is removed once an hour old (its publisher
-  // died). Returns OK unless the root cannot be listed.
+  // Scans the root once: loads new versions (and failed ones whose file changed), then unloads
+  // versions whose directory vanished or that fell out of max_versions. A failed load leaves the
+  // other versions serving (an older one keeps its place in max_versions) and marks that version
+  // kFailed. Only numbered directories are versions: a publisher's ".tmp-*" directory is never
+  // loaded, and is removed once an hour old (its publisher died). Returns OK unless the root cannot
+  // be listed.
   absl::Status Poll();
   // Loads `name` from the root now and lets Poll() manage it again after UnloadModel().
   // NotFound when the root has no such model directory.
@@ -90,9 +93,11 @@ class ModelRepository {
   // nothing matching is loaded.
   absl::Status UnloadModel(const std::string& name, int64_t version);
 
-  // Makes `model` the next version of `name` and returns that version. With a root, the model is
-  // written to a hidden temporary directory, fsynced and renamed into place, so a poll never sees a
-  // partial version; without one it lives in memory only.
+  // Makes `model` the next version of `name` and returns that version, then applies max_versions.
+  // Version numbers only increase, also past unloaded versions, so a number a client pinned never
+  // names another model. With a root, the model is written to a hidden temporary directory, fsynced
+  // and renamed into place, so a poll never sees a partial version; without one it lives in memory
+  // only.
   absl::StatusOr<int64_t> Publish(const std::string& name, std::shared_ptr<const Model> model);
 
   // Called (without locks held) after the set of available versions changes.
@@ -114,6 +119,8 @@ class ModelRepository {
     // Set by UnloadModel(), cleared by LoadModel() and Publish(): Poll() leaves these alone.
     bool unloaded_by_request = false;
     std::set<int64_t> unloaded_versions;
+    // Above every version this entry ever held; never decreases, so no number is given twice.
+    int64_t next_version = 1;
   };
 
   ModelRepository(RepositoryOptions options, Metrics* metrics) : options_(std::move(options)), metrics_(metrics) {}
@@ -121,6 +128,9 @@ class ModelRepository {
   absl::Status PollModel(const std::string& name) ABSL_EXCLUSIVE_LOCKS_REQUIRED(io_mu_);
   // Moves a version out of service: kUnloading while frames still hold it, else erased.
   static void Retire(std::map<int64_t, Version>* versions, int64_t version);
+  // Retires the available versions below the newest `max_versions` available ones (none when 0).
+  // Returns whether any was retired.
+  static bool RetireBeyondMaxVersions(std::map<int64_t, Version>* versions, int max_versions);
   static ModelStatus StatusOf(const std::string& name, const Entry& entry);
   void NotifyChange();
 

@@ -150,7 +150,8 @@ absl::StatusOr<std::unique_ptr<HeadtrackServer>> HeadtrackServer::Start(ServerOp
   s->streams_ = std::make_unique<StreamLimiter>(options.max_streams);
   s->train_streams_ = std::make_unique<StreamLimiter>(options.max_train_streams);
   s->watchdog_ = std::make_unique<StallWatchdog>(s->drain_.get(), absl::Seconds(options.write_stall_timeout_s));
-  // Polling starts once the server is built (below); the loader also runs LoadModel/UnloadModel.
+  // The loader polls right away, possibly before SetOnChange() below, so the ready task (below)
+  // sets health itself. The loader also runs LoadModel/UnloadModel.
   s->loader_ = std::make_unique<BackgroundLoader>(s->repository_.get(),
                                                   options.model_repository.empty() || options.poll_interval_ms <= 0
                                                       ? absl::ZeroDuration()
@@ -244,6 +245,9 @@ absl::StatusOr<std::unique_ptr<HeadtrackServer>> HeadtrackServer::Start(ServerOp
   } else {
     s->loader_->Post([self](bool run) {
       absl::Status status = run ? self->repository_->Poll() : absl::UnavailableError("shut down");
+      // Even when this scan finds nothing new: the loader's first poll may have loaded the models
+      // before SetOnChange(), and its change notice was lost.
+      if (run) self->OnModelsChanged();
       {
         absl::MutexLock lock(&self->mu_);
         self->ready_status_ = status;

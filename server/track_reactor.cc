@@ -8,11 +8,13 @@
 namespace headtrack::server {
 
 TrackReactor::TrackReactor(const ModelRepository* repository, Metrics* metrics, DrainRegistry* drain,
-                           StreamLimiter* streams, grpc::CallbackServerContext* context, int max_candidates)
+                           StreamLimiter* streams, grpc::CallbackServerContext* context, int max_candidates,
+                           FrameHook before_frame)
     : metrics_(metrics),
       drain_(drain),
       streams_(streams),
       context_(context),
+      before_frame_(std::move(before_frame)),
       session_(repository, metrics, max_candidates) {
   if (metrics_ != nullptr) metrics_->StreamStarted();
   if (streams_ != nullptr) {
@@ -50,7 +52,8 @@ void TrackReactor::FinishWith(const grpc::Status& status) {
 
 bool TrackReactor::ShouldFinishLocked() {
   if (finished_) return false;
-  const bool idle = !writing_ && queue_.empty();
+  // Not while OnReadDone handles a request: its answer is not queued yet.
+  const bool idle = !processing_ && !writing_ && queue_.empty();
   if (write_failed_ || ((reads_done_ || draining_) && idle)) {
     finished_ = true;
     return true;
@@ -71,6 +74,10 @@ void TrackReactor::OnReadDone(bool ok) {
     if (finish) FinishWith(grpc::Status::OK);
     return;
   }
+  {
+    absl::MutexLock lock(&mu_);
+    processing_ = true;
+  }
   if (metrics_ != nullptr) metrics_->AddReceivedBytes(static_cast<int64_t>(request_.ByteSizeLong()));
   bool have_response = false;
   v1::TrackResponse response;
@@ -80,6 +87,7 @@ void TrackReactor::OnReadDone(bool ok) {
       session_.Configure(request_.config()).IgnoreError();
       break;
     case v1::TrackRequest::kFrame:
+      if (before_frame_) before_frame_();
       response = session_.Process(request_.frame());
       have_response = true;
       break;
@@ -93,6 +101,7 @@ void TrackReactor::OnReadDone(bool ok) {
   {
     absl::MutexLock lock(&mu_);
     reading_ = false;
+    processing_ = false;
     if (have_response && !finished_) {
       if (!writing_) {
         write_buf_ = std::move(response);
@@ -160,7 +169,8 @@ void TrackReactor::BeginDrain() {
   {
     absl::MutexLock lock(&mu_);
     draining_ = true;
-    // With nothing left to write, end now; the outstanding read then completes with ok=false.
+    // With nothing left to answer or write, end now; the outstanding read then completes with
+    // ok=false. Otherwise OnReadDone or OnWriteDone ends the stream once the answers are out.
     finish = !reads_done_ && ShouldFinishLocked();
   }
   if (finish) FinishWith(grpc::Status(grpc::StatusCode::UNAVAILABLE, "the server is shutting down"));

@@ -15,6 +15,7 @@
 #include <grpcpp/grpcpp.h>
 
 #include <deque>
+#include <functional>
 
 #include "absl/synchronization/mutex.h"
 #include "proto/headtrack.pb.h"
@@ -32,11 +33,16 @@ class TrackReactor : public OrderedBidiReactor<v1::TrackRequest, v1::TrackRespon
   // Responses waiting for the write in flight; reading pauses while this many are queued.
   static constexpr size_t kMaxQueuedResponses = 4;
 
+  // Called in OnReadDone just before a frame is tracked; a seam for tests that act while a frame
+  // is in progress (e.g. drain). The server passes none.
+  using FrameHook = std::function<void()>;
+
   // `streams` may be null (no limit); a stream over its limit finishes with RESOURCE_EXHAUSTED.
   // `context` (may be null in tests) is cancelled by EndIfStalled(). `max_candidates`: the
-  // session's (TrackSession).
+  // session's (TrackSession). `before_frame` may be null.
   TrackReactor(const ModelRepository* repository, Metrics* metrics, DrainRegistry* drain, StreamLimiter* streams,
-               grpc::CallbackServerContext* context = nullptr, int max_candidates = TrackerOptions{}.max_candidates);
+               grpc::CallbackServerContext* context = nullptr, int max_candidates = TrackerOptions{}.max_candidates,
+               FrameHook before_frame = nullptr);
 
   void OnReadDone(bool ok) override;
   void OnWriteDone(bool ok) override;
@@ -56,6 +62,7 @@ class TrackReactor : public OrderedBidiReactor<v1::TrackRequest, v1::TrackRespon
   DrainRegistry* const drain_;
   StreamLimiter* const streams_;
   grpc::CallbackServerContext* const context_;
+  const FrameHook before_frame_;
   bool holds_slot_ = false;
   bool registered_ = false;
   TrackSession session_;  // touched only by OnReadDone (one read outstanding)
@@ -68,6 +75,8 @@ class TrackReactor : public OrderedBidiReactor<v1::TrackRequest, v1::TrackRespon
   absl::Time write_started_ ABSL_GUARDED_BY(mu_);  // of the write in flight
   bool stall_cancelled_ ABSL_GUARDED_BY(mu_) = false;
   bool reading_ ABSL_GUARDED_BY(mu_) = false;
+  // OnReadDone is handling a request: a drain then waits for its answer instead of finishing.
+  bool processing_ ABSL_GUARDED_BY(mu_) = false;
   bool reads_done_ ABSL_GUARDED_BY(mu_) = false;
   bool write_failed_ ABSL_GUARDED_BY(mu_) = false;
   bool draining_ ABSL_GUARDED_BY(mu_) = false;

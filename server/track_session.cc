@@ -65,7 +65,12 @@ v1::TrackResponse TrackSession::Process(const v1::Frame& frame, const v1::Window
 
   // One model handle per frame: held only until this frame is answered (and by the tracker).
   absl::StatusOr<ServedModel> served = repository_->Resolve(config_->model_name(), config_->model_version());
-  if (!served.ok()) return Fail(std::move(response), served.status(), MicrosSince(start));
+  if (!served.ok()) {
+    // The tracker must not keep an unloaded version in memory until the stream closes; the last
+    // window still seeds the tracker of whichever version serves next.
+    tracker_.reset();
+    return Fail(std::move(response), served.status(), MicrosSince(start));
+  }
 
   const auto decode_start = std::chrono::steady_clock::now();
   absl::StatusOr<DepthImage> depth = DecodeFrame(*config_, frame);

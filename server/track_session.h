@@ -1,5 +1,6 @@
 // One Track stream's state, independent of gRPC: its configuration and its Tracker. Turns frames
-// into responses, resolving the model once per frame so a new version is picked up at the next frame.
+// into responses, resolving the model once per frame so a new version is picked up at the next frame,
+// and an unloaded one is let go at the next frame (not when the stream closes).
 // Thread safety: not thread-safe; one caller at a time (the stream's reactor).
 // Errors: never fails a call; a frame's failure comes back inside its response (FrameError).
 #ifndef HEADTRACK_SERVER_TRACK_SESSION_H_

@@ -63,6 +63,27 @@ TEST(OperationsTest, HealthSaysServingOnlyWhileAModelServes) {
   EXPECT_EQ((*c)->LoadModel("absent").status().code(), absl::StatusCode::kNotFound);
 }
 
+TEST(OperationsTest, AServerStartedOnARepositoryThatAlreadyHoldsAModelIsServingOnceReady) {
+  ScratchDir dir;
+  ASSERT_TRUE(MakeDirs(dir.Sub("repo/m/1")).ok());
+  ASSERT_TRUE(QuickModel()->Save(dir.Sub("repo/m/1/model.htm")).ok());
+  // The loader's first scan races Start(): when it loads the model before Start() subscribes to
+  // changes, only the ready-time scan can set health. The health port widens that window by a
+  // second server build; the long poll interval keeps later scans from making up for it.
+  server::ServerOptions options = TestServerOptions(dir.Sub("repo"));
+  options.poll_interval_ms = 3600 * 1000;
+  options.health_address = "127.0.0.1:0";
+  auto server = StartTestServer(options);
+  ASSERT_TRUE(server.ok()) << server.status();
+  ASSERT_TRUE((*server)->repository().Resolve("m", 1).ok());
+  const std::string address = (*server)->grpc_address();
+  EXPECT_EQ(Health(address, ""), HealthCheckResponse::SERVING);
+  EXPECT_EQ(Health(address, "headtrack.v1.HeadTracker"), HealthCheckResponse::SERVING);
+  EXPECT_EQ(Health((*server)->health_address(), ""), HealthCheckResponse::SERVING);
+  const std::string metrics = (*server)->metrics().Serialize();
+  EXPECT_NE(metrics.find("headtrack_model_version_info{model=\"m\",version=\"1\"} 1"), std::string::npos) << metrics;
+}
+
 TEST(OperationsTest, ModelCallsReportVersionsStatesAndMetadata) {
   ScratchDir dir;
   auto server = StartTestServer(TestServerOptions(dir.Sub("repo")));

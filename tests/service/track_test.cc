@@ -433,6 +433,48 @@ TEST(TrackServiceTest, AnUnknownModelIsNotFoundInBandAndForUnaryCalls) {
   EXPECT_EQ(ok->model_version(), 1);
 }
 
+TEST(TrackServiceTest, UnloadingTheVersionAStreamIsPinnedToFreesItAtTheStreamsNextFrame) {
+  ScratchDir dir;
+  // From disk, so that the repository and the stream hold the only references to version 1.
+  ASSERT_TRUE(MakeDirs(dir.Sub("repo/m/1")).ok());
+  ASSERT_TRUE(QuickModel()->Save(dir.Sub("repo/m/1/model.htm")).ok());
+  auto server = StartTestServer(TestServerOptions(dir.Sub("repo")));
+  ASSERT_TRUE(server.ok()) << server.status();
+  auto c = client::Client::Create((*server)->grpc_address());
+  ASSERT_TRUE(c.ok());
+  auto version_1_state = [&]() -> std::string {
+    auto list = (*c)->ListModels();
+    if (!list.ok()) return list.status().ToString();
+    for (const v1::ModelStatus& m : list->models()) {
+      for (const auto& v : m.versions()) {
+        if (m.name() == "m" && v.version() == 1) return v1::ModelState_Name(v.state());
+      }
+    }
+    return "none";
+  };
+  const LabelledSequence& seq = QuickSequences()[0];
+  v1::StreamConfig config = ConfigFor(seq, "m");
+  config.set_model_version(1);
+  auto stream = (*c)->OpenTrackStream(config);
+  ASSERT_TRUE(stream.ok());
+  ASSERT_TRUE((*stream)->Send(FrameOf(seq, 0)).ok());
+  auto r = (*stream)->Receive();
+  ASSERT_TRUE(r.ok()) << r.status();
+  ASSERT_FALSE(r->has_error()) << r->error().message();
+  EXPECT_EQ(r->model_version(), 1);
+
+  ASSERT_TRUE((*c)->UnloadModel("m", 1).ok());
+  // The stream's tracker still holds the model between frames.
+  EXPECT_EQ(version_1_state(), "MODEL_STATE_UNLOADING");
+  ASSERT_TRUE((*stream)->Send(FrameOf(seq, 1)).ok());
+  r = (*stream)->Receive();
+  ASSERT_TRUE(r.ok()) << r.status();
+  EXPECT_EQ(r->error().code(), static_cast<int>(absl::StatusCode::kNotFound));
+  // The frame that found its version gone let go of it: nothing holds version 1 any more.
+  EXPECT_EQ(version_1_state(), "none");
+  EXPECT_TRUE((*stream)->Close().ok());
+}
+
 TEST(TrackServiceTest, AStatelessFrameWithThePreviousWindowMatchesTheStreamsAnswer) {
   ScratchDir dir;
   auto server = StartTestServer(TestServerOptions(dir.Sub("repo")));
