@@ -1,4 +1,4 @@
-// The set of open long-lived calls (Track and Train streams) that a graceful shutdown must end:
+// The set of open long-lived calls (Track, Train and Echo streams) that a graceful shutdown must end:
 // on drain each is asked to answer what it has and finish with UNAVAILABLE, and new ones are refused.
 // The same set is swept for calls whose client stopped reading (EndStalled()).
 // Thread safety: thread-safe. DrainAll() and EndStalled() call into the calls with the registry

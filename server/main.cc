@@ -28,7 +28,7 @@ flags:
   --data-root DIR               root for sequences named in Train requests (an existing directory)
   --poll-interval-ms N          repository poll interval (default 1000; 0 disables polling)
   --max-message-bytes N         largest message in either direction (default 8388608)
-  --drain-timeout-s S           graceful shutdown deadline (default 10)
+  --drain-timeout-s S           graceful shutdown deadline (default 10; at most 86400)
   --max-connection-age-ms N     close connections after N ms so clients re-resolve (default 0: never)
   --max-versions N              versions of each model kept loaded (default 3; 0: all)
   --training-threads N          trainer threads (default 1)

@@ -142,9 +142,10 @@ absl::StatusOr<std::unique_ptr<Metrics>> Metrics::Create(const std::string& addr
   return m;
 }
 
-void Metrics::ObserveFrame(bool error, TrackStatus status, double decode_us, const StageTimes& times, double total_us) {
+void Metrics::ObserveFrame(bool error, TrackStatus status, std::optional<double> decode_us, const StageTimes& times,
+                           double total_us) {
   frames_[StatusIndex(error, status)]->Increment();
-  frame_latency_[0]->Observe(decode_us * 1e-6);
+  if (decode_us.has_value()) frame_latency_[0]->Observe(*decode_us * 1e-6);
   if (!error) {
     frame_latency_[1]->Observe(times.reduce_us * 1e-6);
     frame_latency_[2]->Observe(times.segment_us * 1e-6);

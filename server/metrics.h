@@ -11,6 +11,7 @@
 #include <cstdint>
 #include <map>
 #include <memory>
+#include <optional>
 #include <string>
 #include <utility>
 #include <vector>
@@ -46,8 +47,11 @@ class Metrics {
   // "host:port" actually bound, or "" when not exposed.
   const std::string& bound_address() const { return bound_address_; }
 
-  // One answered frame. `error` frames count under status="error".
-  void ObserveFrame(bool error, TrackStatus status, double decode_us, const StageTimes& times, double total_us);
+  // One answered frame. `error` frames count under status="error". `decode_us` is the decode
+  // stage's time, or nullopt for a frame that failed before it was decoded (no decode stage is
+  // recorded then); `times` are recorded for frames without `error` only.
+  void ObserveFrame(bool error, TrackStatus status, std::optional<double> decode_us, const StageTimes& times,
+                    double total_us);
   void CountRpc(RpcMethod method, grpc::StatusCode code);
   void AddReceivedBytes(int64_t bytes);
   void CountModelLoad(bool ok);

@@ -88,7 +88,11 @@ absl::Status ServerOptions::Validate() const {
   if (!metrics_address.empty()) HT_RETURN_IF_ERROR(CheckHostPort("--metrics-address", metrics_address));
   if (poll_interval_ms < 0) return absl::InvalidArgumentError("--poll-interval-ms must be >= 0 (0: no polling)");
   if (max_message_bytes < 1024) return absl::InvalidArgumentError("--max-message-bytes must be at least 1024");
-  if (!(drain_timeout_s >= 0)) return absl::InvalidArgumentError("--drain-timeout-s must be >= 0");
+  // At most a day: the deadline becomes whole milliseconds in an int (GRPC_ARG_MAX_CONNECTION_AGE_GRACE_MS).
+  if (!(drain_timeout_s >= 0 && drain_timeout_s <= kMaxDrainTimeoutS)) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("--drain-timeout-s must be between 0 and ", kMaxDrainTimeoutS, " (a day), got ", drain_timeout_s));
+  }
   if (max_connection_age_ms < 0) return absl::InvalidArgumentError("--max-connection-age-ms must be >= 0");
   if (max_versions < 0) return absl::InvalidArgumentError("--max-versions must be >= 0");
   if (training_threads < 1 || training_threads > kMaxTrainingThreads) {
@@ -167,7 +171,7 @@ absl::StatusOr<std::unique_ptr<HeadtrackServer>> HeadtrackServer::Start(ServerOp
   deps.max_candidates = options.max_candidates;
   deps.train_streams = s->train_streams_.get();
   s->service_ = std::make_unique<HeadTrackerService>(deps);
-  s->bench_ = std::make_unique<BenchService>(s->metrics_.get());
+  s->bench_ = std::make_unique<BenchService>(s->metrics_.get(), s->drain_.get());
   s->authorizer_ = std::make_unique<TokenAuthorizer>(std::move(admin_token), std::move(track_token));
   grpc::Service* head_tracker = s->service_.get();
   grpc::Service* bench = s->bench_.get();

@@ -37,6 +37,9 @@ class StreamLimiter;
 class TokenAuthorizer;
 class TrainingRunner;
 
+// The longest --drain-timeout-s: a day.
+inline constexpr double kMaxDrainTimeoutS = 24 * 3600;
+
 struct ServerOptions {
   // gRPC listening address; port 0 picks a free port (see grpc_address()).
   std::string grpc_address = "0.0.0.0:50051";
@@ -52,7 +55,7 @@ struct ServerOptions {
   int poll_interval_ms = 1000;
   // Largest message received or sent; a larger one fails with RESOURCE_EXHAUSTED.
   int max_message_bytes = 8 << 20;
-  // How long a graceful shutdown waits for calls in flight before cancelling them.
+  // How long a graceful shutdown waits for calls in flight before cancelling them; 0..kMaxDrainTimeoutS.
   double drain_timeout_s = 10;
   // GRPC_ARG_MAX_CONNECTION_AGE_MS: connections are closed (gracefully) after this long so that
   // clients re-resolve and spread over replicas; 0 means no limit.

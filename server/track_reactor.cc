@@ -46,7 +46,7 @@ TrackReactor::TrackReactor(const ModelRepository* repository, Metrics* metrics, 
 }
 
 void TrackReactor::FinishWith(const grpc::Status& status) {
-  if (metrics_ != nullptr) metrics_->CountRpc(RpcMethod::kTrack, status.error_code());
+  finish_code_ = status.error_code();
   Finish(status);
 }
 
@@ -190,6 +190,11 @@ void TrackReactor::EndIfStalled(absl::Time now, absl::Duration limit) {
 
 void TrackReactor::OnDone() {
   AllCompleted();
+  if (metrics_ != nullptr) {
+    // A client that cancels ends the reads like a half-close does; by OnDone, gRPC knows which.
+    const bool cancelled = finish_code_ == grpc::StatusCode::OK && context_ != nullptr && context_->IsCancelled();
+    metrics_->CountRpc(RpcMethod::kTrack, cancelled ? grpc::StatusCode::CANCELLED : finish_code_);
+  }
   if (registered_) drain_->Remove(this);
   if (holds_slot_) streams_->Release();
   if (metrics_ != nullptr) metrics_->StreamEnded();

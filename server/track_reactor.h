@@ -9,6 +9,8 @@
 // The reactor deletes itself in OnDone().
 // Errors: per-frame failures are answered in-band; the stream ends with UNAVAILABLE on drain, and
 // is cancelled when a response waits longer than the stall limit for its client (EndIfStalled()).
+// Metrics: the call is counted in OnDone, under the code it finished with, or CANCELLED when it
+// would have finished OK but the client cancelled it.
 #ifndef HEADTRACK_SERVER_TRACK_REACTOR_H_
 #define HEADTRACK_SERVER_TRACK_REACTOR_H_
 
@@ -56,6 +58,7 @@ class TrackReactor : public OrderedBidiReactor<v1::TrackRequest, v1::TrackRespon
 
   // Decides, under mu_, whether the stream can finish now; the caller then calls Finish().
   bool ShouldFinishLocked() ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
+  // Finishes the call (once) and keeps its code for the metrics counted in OnDone().
   void FinishWith(const grpc::Status& status);
 
   Metrics* const metrics_;
@@ -65,6 +68,7 @@ class TrackReactor : public OrderedBidiReactor<v1::TrackRequest, v1::TrackRespon
   const FrameHook before_frame_;
   bool holds_slot_ = false;
   bool registered_ = false;
+  grpc::StatusCode finish_code_ = grpc::StatusCode::OK;  // set by FinishWith(), read in OnDone()
   TrackSession session_;  // touched only by OnReadDone (one read outstanding)
   v1::TrackRequest request_;
 

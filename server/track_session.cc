@@ -47,12 +47,13 @@ absl::Status TrackSession::Configure(const v1::StreamConfig& config) {
   return absl::OkStatus();
 }
 
-v1::TrackResponse TrackSession::Fail(v1::TrackResponse response, const absl::Status& status, double elapsed_us) {
+v1::TrackResponse TrackSession::Fail(v1::TrackResponse response, const absl::Status& status, double elapsed_us,
+                                     std::optional<double> decode_us) {
   v1::FrameError* error = response.mutable_error();
   error->set_code(static_cast<int>(ToGrpcCode(status.code())));
   error->set_message(std::string(status.message()));
   response.set_server_latency_us(static_cast<int64_t>(std::lround(elapsed_us)));
-  if (metrics_ != nullptr) metrics_->ObserveFrame(true, TrackStatus::kNoPerson, 0, StageTimes{}, elapsed_us);
+  if (metrics_ != nullptr) metrics_->ObserveFrame(true, TrackStatus::kNoPerson, decode_us, StageTimes{}, elapsed_us);
   return response;
 }
 
@@ -75,7 +76,7 @@ v1::TrackResponse TrackSession::Process(const v1::Frame& frame, const v1::Window
   const auto decode_start = std::chrono::steady_clock::now();
   absl::StatusOr<DepthImage> depth = DecodeFrame(*config_, frame);
   const double decode_us = MicrosSince(decode_start);
-  if (!depth.ok()) return Fail(std::move(response), depth.status(), MicrosSince(start));
+  if (!depth.ok()) return Fail(std::move(response), depth.status(), MicrosSince(start), decode_us);
 
   if (tracker_ == nullptr || tracker_->model_ptr() != served->model) {
     TrackerOptions options;
@@ -104,7 +105,7 @@ v1::TrackResponse TrackSession::Process(const v1::Frame& frame, const v1::Window
 
   TrackDetail detail;
   absl::StatusOr<TrackResult> result = tracker_->Track(*depth, intrinsics_, dt_s, &detail);
-  if (!result.ok()) return Fail(std::move(response), result.status(), MicrosSince(start));
+  if (!result.ok()) return Fail(std::move(response), result.status(), MicrosSince(start), decode_us);
 
   response.set_status(ToProto(result->status));
   response.set_confidence(result->confidence);

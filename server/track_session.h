@@ -34,7 +34,9 @@ class TrackSession {
   v1::TrackResponse Process(const v1::Frame& frame, const v1::Window* previous_window = nullptr);
 
  private:
-  v1::TrackResponse Fail(v1::TrackResponse response, const absl::Status& status, double elapsed_us);
+  // `decode_us`: the time spent decoding the frame, nullopt when it failed before decoding.
+  v1::TrackResponse Fail(v1::TrackResponse response, const absl::Status& status, double elapsed_us,
+                         std::optional<double> decode_us = std::nullopt);
 
   const ModelRepository* const repository_;
   Metrics* const metrics_;

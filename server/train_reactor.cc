@@ -91,6 +91,15 @@ void TrainReactor::OnReadDone(bool ok) {
       }
       have_config_ = true;
       job_->config = std::move(*request_.mutable_config());
+      // What the configuration alone decides is refused now, before the client uploads anything.
+      if (absl::Status s = runner_->CheckConfig(job_->config); !s.ok()) {
+        FinishEarly(ToGrpcStatus(s));
+        return;
+      }
+      if (absl::Status s = runner_->CheckQueue(); !s.ok()) {
+        FinishEarly(ToGrpcStatus(s));
+        return;
+      }
       break;
     case v1::TrainRequest::kFile: {
       v1::SequenceFile* f = request_.mutable_file();

@@ -4,7 +4,11 @@
 // Thread safety: reactions and the runner's callbacks are serialized by mu_. The reactor finishes
 // only after the runner is done with the job, then deletes itself in OnDone().
 // Errors: INVALID_ARGUMENT for a malformed request stream, RESOURCE_EXHAUSTED beyond the upload
-// limit, beyond the limit of open Train streams or for a full training queue, CANCELLED when the client cancels, the job's status otherwise.
+// limit, beyond the limit of open Train streams or for a full training queue, CANCELLED when the
+// client cancels, the job's status otherwise. A configuration that TrainingRunner::CheckConfig()
+// refuses, or a training queue that is full when the TrainConfig arrives, ends the call as soon as
+// the TrainConfig is read, before any file is uploaded (a queue that fills up during the upload
+// still ends it with RESOURCE_EXHAUSTED after the upload).
 #ifndef HEADTRACK_SERVER_TRAIN_REACTOR_H_
 #define HEADTRACK_SERVER_TRAIN_REACTOR_H_
 

@@ -116,6 +116,35 @@ void RemoveStaleScratchDirs() {
 int OrDefault(int v, int fallback) { return v > 0 ? v : fallback; }
 double OrDefault(double v, double fallback) { return v > 0 ? v : fallback; }
 
+// The trainer options `config` asks for on a server with `server_threads` training threads, after
+// every check that needs no sequence.
+absl::StatusOr<TrainerOptions> CheckedTrainerOptions(const v1::TrainConfig& config, int server_threads) {
+  if (!ModelRepository::IsValidModelName(config.model_name())) {
+    return absl::InvalidArgumentError(absl::StrCat("bad model_name \"", config.model_name(), "\""));
+  }
+  TrainerOptions opt;
+  opt.working_width = OrDefault(config.working_width_px(), opt.working_width);
+  opt.working_height = OrDefault(config.working_height_px(), opt.working_height);
+  opt.clustering.grid_px = OrDefault(config.grid_px(), opt.clustering.grid_px);
+  opt.clustering.depth_bin_m = OrDefault(config.depth_bin_m(), opt.clustering.depth_bin_m);
+  opt.clustering.min_members = OrDefault(config.min_members(), opt.clustering.min_members);
+  opt.clustering.seed = config.seed() > 0 ? config.seed() : 1;
+  opt.mirror = !config.no_mirror();
+  if (config.no_scale_augment()) opt.scale_augment.clear();
+  if (config.has_patch_margin_fraction()) opt.patch_margin_fraction = config.patch_margin_fraction();
+  // A request may use the threads the server was given, not more: the client does not own the
+  // server's cores.
+  if (config.threads() < 0 || config.threads() > server_threads) {
+    return absl::InvalidArgumentError(absl::StrCat("threads must be in 0..", server_threads,
+                                                   " (this server's --training-threads; 0: all of them), got ",
+                                                   config.threads()));
+  }
+  opt.threads = OrDefault(config.threads(), server_threads);
+  opt.clustering.threads = opt.threads;
+  HT_RETURN_IF_ERROR(opt.Validate());
+  return opt;
+}
+
 }  // namespace
 
 bool IsSequenceFilePath(const std::string& path) {
@@ -134,14 +163,28 @@ TrainingRunner::TrainingRunner(TrainingRunnerOptions options, ModelRepository* r
 
 TrainingRunner::~TrainingRunner() { Stop(); }
 
-absl::Status TrainingRunner::Submit(std::shared_ptr<TrainJob> job) {
-  absl::MutexLock lock(&mu_);
+absl::Status TrainingRunner::CheckQueueLocked() const {
   if (stopping_) return absl::UnavailableError("the server is shutting down");
   if (queue_.size() >= options_.max_queued) {
     return absl::ResourceExhaustedError(absl::StrCat(queue_.size(), " training runs are already waiting"));
   }
+  return absl::OkStatus();
+}
+
+absl::Status TrainingRunner::Submit(std::shared_ptr<TrainJob> job) {
+  absl::MutexLock lock(&mu_);
+  HT_RETURN_IF_ERROR(CheckQueueLocked());
   queue_.push_back(std::move(job));
   return absl::OkStatus();
+}
+
+absl::Status TrainingRunner::CheckQueue() {
+  absl::MutexLock lock(&mu_);
+  return CheckQueueLocked();
+}
+
+absl::Status TrainingRunner::CheckConfig(const v1::TrainConfig& config) const {
+  return CheckedTrainerOptions(config, options_.default_threads).status();
 }
 
 void TrainingRunner::CancelAll() {
@@ -192,9 +235,7 @@ void TrainingRunner::Loop() {
 
 absl::StatusOr<v1::TrainSummary> TrainingRunner::Run(TrainJob& job) {
   const v1::TrainConfig& config = job.config;
-  if (!ModelRepository::IsValidModelName(config.model_name())) {
-    return absl::InvalidArgumentError(absl::StrCat("bad model_name \"", config.model_name(), "\""));
-  }
+  HT_ASSIGN_OR_RETURN(const TrainerOptions opt, CheckedTrainerOptions(config, options_.default_threads));
   auto report = [&job](const std::string& stage, int64_t done, int64_t total) {
     if (!job.on_progress) return;
     v1::TrainProgress p;
@@ -257,27 +298,6 @@ absl::StatusOr<v1::TrainSummary> TrainingRunner::Run(TrainJob& job) {
     if (std::find(ex.begin(), ex.end(), s.info.subject) == ex.end()) use.push_back(&s);
   }
   if (use.empty()) return absl::InvalidArgumentError("every sequence was excluded");
-
-  TrainerOptions opt;
-  opt.working_width = OrDefault(config.working_width_px(), opt.working_width);
-  opt.working_height = OrDefault(config.working_height_px(), opt.working_height);
-  opt.clustering.grid_px = OrDefault(config.grid_px(), opt.clustering.grid_px);
-  opt.clustering.depth_bin_m = OrDefault(config.depth_bin_m(), opt.clustering.depth_bin_m);
-  opt.clustering.min_members = OrDefault(config.min_members(), opt.clustering.min_members);
-  opt.clustering.seed = config.seed() > 0 ? config.seed() : 1;
-  opt.mirror = !config.no_mirror();
-  if (config.no_scale_augment()) opt.scale_augment.clear();
-  if (config.has_patch_margin_fraction()) opt.patch_margin_fraction = config.patch_margin_fraction();
-  // A request may use the threads the server was given, not more: the client does not own the
-  // server's cores.
-  if (config.threads() < 0 || config.threads() > options_.default_threads) {
-    return absl::InvalidArgumentError(absl::StrCat("threads must be in 0..", options_.default_threads,
-                                                   " (this server's --training-threads; 0: all of them), got ",
-                                                   config.threads()));
-  }
-  opt.threads = OrDefault(config.threads(), options_.default_threads);
-  opt.clustering.threads = opt.threads;
-  HT_RETURN_IF_ERROR(opt.Validate());
 
   // Progress comes from worker threads; forward a stage change at once, the rest at most every 100 ms.
   absl::Mutex progress_mu;

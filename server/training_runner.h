@@ -3,7 +3,8 @@
 // core's TrainModel, and publishes the result as the model's next version.
 // Thread safety: Submit(), CancelAll() and Stop() are thread-safe. A job's callbacks run on the
 // runner's thread; on_done is called exactly once per submitted job.
-// Errors: Submit() returns ResourceExhausted when the queue is full and Unavailable after Stop().
+// Errors: Submit() and CheckQueue() return ResourceExhausted when the queue is full and Unavailable
+// after Stop(); CheckConfig() returns InvalidArgument for a configuration no job could run with.
 // A job ends with InvalidArgument for a bad configuration or sequence, NotFound for a missing data
 // root sequence, PermissionDenied for one that a symbolic link leads out of the data root,
 // FailedPrecondition for data root sequences without a --data-root, Cancelled when cancelled, or
@@ -59,6 +60,14 @@ class TrainingRunner {
   ~TrainingRunner();  // Stop()
 
   absl::Status Submit(std::shared_ptr<TrainJob> job);
+  // The checks of a job's configuration that need no sequence: a valid model_name, threads in
+  // 0..default_threads, and trainer options that TrainerOptions::Validate() accepts. Returns the
+  // error (same code and message) that the job itself would end with, so that a caller can refuse
+  // a job before gathering its sequences.
+  absl::Status CheckConfig(const v1::TrainConfig& config) const;
+  // What Submit() would return now for the queue (OK when a job would be queued). A snapshot: the
+  // queue may fill up or drain before the next Submit().
+  absl::Status CheckQueue();
   // Cancels the running job and every queued one (they finish with Cancelled).
   void CancelAll();
   // CancelAll(), then waits for the thread.
@@ -66,6 +75,7 @@ class TrainingRunner {
 
  private:
   void Loop();
+  absl::Status CheckQueueLocked() const ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
   absl::StatusOr<v1::TrainSummary> Run(TrainJob& job);
 
   const TrainingRunnerOptions options_;

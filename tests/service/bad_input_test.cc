@@ -22,8 +22,9 @@
 //   twice; an empty request; data-root sequence with "..", absolute, or without a data root; a
 //   label's head 1e300 m away; more threads than the server's --training-threads; negative threads.
 // Starting the server: addresses without a host or with a port outside 0..65535; a negative poll
-//   interval; a data root that is no directory; an unknown flag last on headtrackd's command line;
-//   a model repository that is a file; a metrics or gRPC port already in use.
+//   interval; a drain timeout that is negative, infinite, not a number or over a day; a data root
+//   that is no directory; an unknown flag last on headtrackd's command line; a model repository
+//   that is a file; a metrics or gRPC port already in use.
 #include <grpcpp/grpcpp.h>
 
 #include <cmath>
@@ -497,6 +498,23 @@ TEST(BadStartOptionsTest, ANegativePollIntervalAndADataRootThatIsNoDirectoryAreR
   EXPECT_NE(server.status().message().find("--data-root"), std::string::npos) << server.status();
   ASSERT_TRUE(MakeDirs(options.data_root).ok());
   EXPECT_TRUE(server::HeadtrackServer::Start(options).ok());
+}
+
+TEST(BadStartOptionsTest, ADrainTimeoutThatIsNegativeInfiniteNotANumberOrOverADayIsRefusedNamingItsFlag) {
+  const double inf = std::numeric_limits<double>::infinity();
+  for (const double bad : {-1.0, inf, -inf, std::nan(""), 86400.5, 1e300}) {
+    SCOPED_TRACE(bad);
+    server::ServerOptions options = TestServerOptions("");
+    options.drain_timeout_s = bad;
+    const absl::Status status = options.Validate();
+    EXPECT_EQ(status.code(), absl::StatusCode::kInvalidArgument) << status;
+    EXPECT_NE(status.message().find("--drain-timeout-s"), std::string::npos) << status;
+  }
+  for (const double good : {0.0, 0.5, 10.0, 86400.0}) {
+    server::ServerOptions options = TestServerOptions("");
+    options.drain_timeout_s = good;
+    EXPECT_TRUE(options.Validate().ok()) << good << ": " << options.Validate();
+  }
 }
 
 TEST(BadStartOptionsTest, HeadtrackdNamesAnUnknownFlagEvenAsTheLastArgument) {

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "absl/strings/match.h"
+#include "absl/strings/numbers.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_split.h"
 #include "absl/synchronization/mutex.h"
@@ -19,6 +20,7 @@
 #include "grpc/health/v1/health.grpc.pb.h"
 #include "grpc/reflection/v1alpha/reflection.grpc.pb.h"
 #include "gtest/gtest.h"
+#include "proto/headtrack.grpc.pb.h"
 #include "server/metrics.h"
 #include "server/model_repository.h"
 #include "tests/service/service_test_util.h"
@@ -38,6 +40,16 @@ HealthCheckResponse::ServingStatus Health(const std::string& address, const std:
   HealthCheckResponse response;
   const grpc::Status status = stub->Check(&context, request, &response);
   return status.ok() ? response.status() : HealthCheckResponse::UNKNOWN;
+}
+
+// The value of the sample `series` (name and labels, as exposed) in a text exposition, or -1.
+double SampleValue(const std::string& text, const std::string& series) {
+  for (absl::string_view line : absl::StrSplit(text, '\n')) {
+    if (!absl::StartsWith(line, series + " ")) continue;
+    double value = -1;
+    return absl::SimpleAtod(line.substr(series.size() + 1), &value) ? value : -1;
+  }
+  return -1;
 }
 
 TEST(OperationsTest, HealthSaysServingOnlyWhileAModelServes) {
@@ -168,6 +180,69 @@ TEST(OperationsTest, AMetricsScrapePassesPromtoolAndCountsEveryFrameSent) {
   expect_line("headtrack_model_version_info{model=\"m\",version=\"1\"} 1");
   EXPECT_TRUE(absl::StrContains(*text, "headtrack_received_bytes_total "));
   EXPECT_TRUE(absl::StrContains(*text, "# TYPE headtrack_training_duration_seconds histogram"));
+}
+
+TEST(OperationsTest, FramesThatFailBeforeDecodingRecordNoDecodeTimeAndFramesThatFailToDecodeRecordTheirOwn) {
+  ScratchDir dir;
+  auto server = StartTestServer(TestServerOptions(dir.Sub("repo")));
+  ASSERT_TRUE(server.ok());
+  ASSERT_TRUE((*server)->repository().Publish("m", QuickModel()).ok());
+  auto c = client::Client::Create((*server)->grpc_address());
+  ASSERT_TRUE(c.ok());
+  const LabelledSequence& seq = QuickSequences()[0];
+  const std::string decode_count = "headtrack_frame_latency_seconds_count{stage=\"decode\"}";
+  const std::string decode_sum = "headtrack_frame_latency_seconds_sum{stage=\"decode\"}";
+  const std::string total_count = "headtrack_frame_latency_seconds_count{stage=\"total\"}";
+  // A model that is not served: the frames fail before they are decoded.
+  constexpr int kUnserved = 20;
+  v1::TrackFrameRequest unserved;
+  *unserved.mutable_config() = ConfigFor(seq, "absent");
+  *unserved.mutable_frame() = FrameOf(seq, 0);
+  for (int i = 0; i < kUnserved; ++i) {
+    EXPECT_EQ((*c)->TrackFrame(unserved).status().code(), absl::StatusCode::kNotFound);
+  }
+  std::string text = (*server)->metrics().Serialize();
+  EXPECT_EQ(SampleValue(text, total_count), kUnserved) << text;
+  EXPECT_EQ(SampleValue(text, decode_count), 0) << text;
+  EXPECT_EQ(SampleValue(text, decode_sum), 0) << text;
+  // Frames whose bytes do not decode: decoding ran, and its time is recorded.
+  constexpr int kUndecodable = 3;
+  v1::TrackFrameRequest undecodable;
+  *undecodable.mutable_config() = ConfigFor(seq, "m");
+  *undecodable.mutable_frame() = FrameOf(seq, 0);
+  undecodable.mutable_frame()->mutable_depth()->resize(3);
+  for (int i = 0; i < kUndecodable; ++i) {
+    EXPECT_EQ((*c)->TrackFrame(undecodable).status().code(), absl::StatusCode::kInvalidArgument);
+  }
+  text = (*server)->metrics().Serialize();
+  EXPECT_EQ(SampleValue(text, total_count), kUnserved + kUndecodable) << text;
+  EXPECT_EQ(SampleValue(text, decode_count), kUndecodable) << text;
+  EXPECT_GT(SampleValue(text, decode_sum), 0) << text;
+}
+
+TEST(OperationsTest, ATrackStreamThatItsClientCancelsWhileIdleIsCountedAsCancelled) {
+  ScratchDir dir;
+  auto server = StartTestServer(TestServerOptions(dir.Sub("repo")));
+  ASSERT_TRUE(server.ok());
+  ASSERT_TRUE((*server)->repository().Publish("m", QuickModel()).ok());
+  auto stub =
+      v1::HeadTracker::NewStub(grpc::CreateChannel((*server)->grpc_address(), grpc::InsecureChannelCredentials()));
+  grpc::ClientContext context;
+  context.set_deadline(std::chrono::system_clock::now() + kTimeout);
+  auto stream = stub->Track(&context);
+  v1::TrackRequest request;
+  *request.mutable_config() = ConfigFor(QuickSequences()[0], "m");
+  ASSERT_TRUE(stream->Write(request));
+  // The stream is open on the server and waits for a frame; nothing is being written.
+  ASSERT_TRUE(WaitFor(
+      [&] { return absl::StrContains((*server)->metrics().Serialize(), "headtrack_active_streams 1\n"); }, kTimeout));
+  context.TryCancel();
+  EXPECT_EQ(stream->Finish().error_code(), grpc::StatusCode::CANCELLED);
+  ASSERT_TRUE(WaitFor(
+      [&] { return absl::StrContains((*server)->metrics().Serialize(), "headtrack_active_streams 0\n"); }, kTimeout));
+  const std::string text = (*server)->metrics().Serialize();
+  EXPECT_EQ(SampleValue(text, "headtrack_rpcs_total{code=\"CANCELLED\",method=\"Track\"}"), 1) << text;
+  EXPECT_EQ(SampleValue(text, "headtrack_rpcs_total{code=\"OK\",method=\"Track\"}"), -1) << text;
 }
 
 TEST(OperationsTest, ReconnectionLosesAndDuplicatesNoFrameWhenTheServerRestartsMidStream) {
@@ -478,6 +553,67 @@ TEST(OperationsTest, HeadtrackdAnswersReflectionOnItsMainPortButNotOnThePlaintex
   auto health_port = ReflectedServices(d->health_address);
   EXPECT_EQ(health_port.status().code(), absl::StatusCode::kUnimplemented) << health_port.status();
   EXPECT_EQ(Health(d->health_address, ""), HealthCheckResponse::SERVING);
+}
+
+TEST(OperationsTest, AnEchoStreamOpenAtShutdownEndsUnavailableInsteadOfWaitingOutTheDrainTimeout) {
+  ScratchDir dir;
+  server::ServerOptions options = TestServerOptions(dir.Sub("repo"));
+  options.drain_timeout_s = 20;  // a stream still open then would be cancelled
+  auto server = StartTestServer(options);
+  ASSERT_TRUE(server.ok());
+  auto stub = v1::Bench::NewStub(grpc::CreateChannel((*server)->grpc_address(), grpc::InsecureChannelCredentials()));
+  grpc::ClientContext context;
+  context.set_deadline(std::chrono::system_clock::now() + kTimeout);
+  auto stream = stub->Echo(&context);
+  v1::EchoMessage m, back;
+  m.set_payload("ping");
+  ASSERT_TRUE(stream->Write(m));
+  ASSERT_TRUE(stream->Read(&back));
+  EXPECT_EQ(back.payload(), "ping");
+  std::thread shutdown([&] { (*server)->Shutdown(); });
+  // The stream ends while the client still has it open (it never half-closes).
+  while (stream->Read(&back)) {
+  }
+  const grpc::Status status = stream->Finish();
+  shutdown.join();
+  EXPECT_EQ(status.error_code(), grpc::StatusCode::UNAVAILABLE) << status.error_message();
+  EXPECT_EQ(status.error_message(), "the server is shutting down");
+}
+
+TEST(OperationsTest, AnEchoStreamStillSendingAtShutdownGetsItsEchoesInOrderThenUnavailable) {
+  ScratchDir dir;
+  server::ServerOptions options = TestServerOptions(dir.Sub("repo"));
+  options.drain_timeout_s = 20;
+  auto server = StartTestServer(options);
+  ASSERT_TRUE(server.ok());
+  auto stub = v1::Bench::NewStub(grpc::CreateChannel((*server)->grpc_address(), grpc::InsecureChannelCredentials()));
+  grpc::ClientContext context;
+  context.set_deadline(std::chrono::system_clock::now() + kTimeout);
+  auto stream = stub->Echo(&context);
+  // The client sends until the stream ends; the server is shut down once echoes come back.
+  std::thread sender([&] {
+    v1::EchoMessage m;
+    for (int i = 0;; ++i) {
+      m.set_payload(std::to_string(i));
+      if (!stream->Write(m)) break;
+    }
+  });
+  v1::EchoMessage back;
+  int echoed = 0;
+  std::thread shutdown;
+  while (stream->Read(&back)) {
+    EXPECT_EQ(back.payload(), std::to_string(echoed)) << "echoes out of order";
+    if (++echoed == 100) shutdown = std::thread([&] { (*server)->Shutdown(); });
+  }
+  const grpc::Status status = stream->Finish();
+  sender.join();
+  ASSERT_TRUE(shutdown.joinable()) << "the stream ended after " << echoed << " echoes: " << status.error_message();
+  shutdown.join();
+  // The client may see the connection close before it reads the trailers ("Broken pipe": it was
+  // still sending), so the code is the client's part; the server's count says how it ended it.
+  EXPECT_EQ(status.error_code(), grpc::StatusCode::UNAVAILABLE) << status.error_message();
+  const std::string text = (*server)->metrics().Serialize();
+  EXPECT_EQ(SampleValue(text, "headtrack_rpcs_total{code=\"UNAVAILABLE\",method=\"Echo\"}"), 1) << text;
 }
 
 TEST(OperationsTest, ADrainingServerRefusesNewStreamsWithUnavailable) {
