@@ -9,7 +9,8 @@
 
 namespace headtrack::server {
 
-absl::StatusOr<std::shared_ptr<const Model>> TrainEmbeddedModel(int threads, const std::string& preset) {
+absl::StatusOr<std::shared_ptr<const Model>> TrainEmbeddedModel(int threads, const std::string& preset,
+                                                                const std::atomic<bool>* cancel) {
   threads = std::max(threads, 1);
   if (preset != "paper" && preset != "quick") {
     return absl::InvalidArgumentError("the embedded model preset must be paper or quick, got '" + preset + "'");
@@ -19,6 +20,7 @@ absl::StatusOr<std::shared_ptr<const Model>> TrainEmbeddedModel(int threads, con
   sequences.reserve(specs.size());
   for (const sim::SequenceSpec& spec : specs) {
     if (preset == "paper" && (spec.subject == "s07" || spec.subject == "s08")) continue;
+    if (cancel != nullptr && cancel->load()) return absl::CancelledError("training cancelled");
     HT_ASSIGN_OR_RETURN(sim::SimulatedSequence simulated, sim::Simulate(spec, threads));
     sequences.push_back(std::move(simulated.seq));
   }
@@ -27,7 +29,7 @@ absl::StatusOr<std::shared_ptr<const Model>> TrainEmbeddedModel(int threads, con
   TrainerOptions options;
   options.threads = threads;
   options.clustering.threads = threads;
-  return TrainModel(use, options);
+  return TrainModel(use, options, nullptr, cancel);
 }
 
 }  // namespace headtrack::server

@@ -4,10 +4,12 @@
 // and s08 unseen for demonstrations; "quick" learns 3 short movies in well under a second.
 // Thread safety: reentrant; blocks for the training time (a few seconds), so call it off the
 // serving threads.
-// Errors: the simulator's and trainer's errors, unchanged.
+// Errors: the simulator's and trainer's errors, unchanged; Cancelled soon after `*cancel` becomes
+// true (checked between simulated movies and throughout training).
 #ifndef HEADTRACK_SERVER_EMBEDDED_MODEL_H_
 #define HEADTRACK_SERVER_EMBEDDED_MODEL_H_
 
+#include <atomic>
 #include <memory>
 #include <string>
 
@@ -21,8 +23,9 @@ inline constexpr char kEmbeddedPreset[] = "paper";
 inline constexpr uint64_t kEmbeddedSeed = 1;
 
 // `threads` simulator and trainer threads (>= 1); the result does not depend on it.
-// InvalidArgument for a preset other than "paper" or "quick".
-absl::StatusOr<std::shared_ptr<const Model>> TrainEmbeddedModel(int threads, const std::string& preset = kEmbeddedPreset);
+// InvalidArgument for a preset other than "paper" or "quick". `cancel` may be null.
+absl::StatusOr<std::shared_ptr<const Model>> TrainEmbeddedModel(int threads, const std::string& preset = kEmbeddedPreset,
+                                                                const std::atomic<bool>* cancel = nullptr);
 
 }  // namespace headtrack::server
 

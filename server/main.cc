@@ -1,5 +1,7 @@
 // headtrackd: the head-tracking server. Prints one "headtrackd ready ..." line with the bound
-// addresses once a model serves, and drains gracefully on SIGTERM or SIGINT.
+// addresses once a model serves, and drains gracefully on SIGTERM or SIGINT, then exits 0. A
+// signal during startup (before the ready line) stops it as promptly: it cancels the embedded
+// model's training, drains, and exits 1 without a ready line.
 #include <grpcpp/ext/proto_server_reflection_plugin.h>
 #include <signal.h>
 
@@ -7,10 +9,12 @@
 #include <cstdlib>
 #include <map>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "absl/strings/numbers.h"
 #include "absl/strings/str_cat.h"
+#include "absl/synchronization/mutex.h"
 #include "server/server.h"
 
 namespace {
@@ -52,7 +56,8 @@ security (all optional; see README "Security"):
   --health-address HOST:PORT    plaintext port serving only grpc.health.v1 (for probes without TLS)
 
 Once serving it prints one line:
-  headtrackd ready grpc=HOST:PORT metrics=HOST:PORT|off [health=HOST:PORT] models=NAME:VERSION,...|none)";
+  headtrackd ready grpc=HOST:PORT metrics=HOST:PORT|off [health=HOST:PORT] models=NAME:VERSION,...|none
+SIGTERM or SIGINT drains and exits 0; one before that line stops the startup and exits 1.)";
 
 int UsageError(const std::string& message) {
   std::fprintf(stderr, "headtrackd: %s\n\n%s\n", message.c_str(), kUsage);
@@ -143,7 +148,7 @@ int main(int argc, char** argv) {
                          "LoadModel and UnloadModel open\n");
   }
 
-  // Signals are taken synchronously by this thread; every thread started later inherits the mask.
+  // Signals are taken synchronously by one thread (below); every thread started later inherits the mask.
   sigset_t signals;
   sigemptyset(&signals);
   sigaddset(&signals, SIGTERM);
@@ -157,15 +162,50 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "headtrackd: %s\n", server.status().ToString().c_str());
     return 1;
   }
-  if (absl::Status s = (*server)->WaitUntilReady(); !s.ok()) {
-    std::fprintf(stderr, "headtrackd: %s\n", s.ToString().c_str());
+  // Startup (training the embedded model, loading the repository) may take a while, so signals are
+  // taken from the start, not only once ready: this thread acts on whichever comes first.
+  absl::Mutex mu;
+  int sig = 0;                // guarded by mu
+  bool startup_done = false;  // guarded by mu
+  absl::Status ready;         // guarded by mu
+  std::thread signal_waiter([&] {
+    int s = 0;
+    sigwait(&signals, &s);
+    absl::MutexLock lock(&mu);
+    sig = s;
+  });
+  std::thread ready_waiter([&] {
+    absl::Status s = (*server)->WaitUntilReady();
+    absl::MutexLock lock(&mu);
+    ready = std::move(s);
+    startup_done = true;
+  });
+  auto signalled_or_started = [&]() ABSL_NO_THREAD_SAFETY_ANALYSIS { return sig != 0 || startup_done; };
+  mu.LockWhen(absl::Condition(&signalled_or_started));
+  const bool stopped_during_startup = !startup_done;
+  const int startup_signal = sig;
+  mu.Unlock();
+  if (stopped_during_startup) {
+    std::fprintf(stderr, "headtrackd: signal %d during startup, stopping\n", startup_signal);
+    (*server)->Shutdown();  // cancels the embedded model's training; WaitUntilReady() returns
+    ready_waiter.join();
+    signal_waiter.join();
+    server->reset();
+    std::fprintf(stderr, "headtrackd: stopped before ready\n");
+    return 1;
+  }
+  ready_waiter.join();
+  if (!ready.ok()) {
+    std::fprintf(stderr, "headtrackd: %s\n", ready.ToString().c_str());
+    // Wakes the signal thread: the signal is blocked there too, so its sigwait() takes it.
+    pthread_kill(signal_waiter.native_handle(), SIGTERM);
+    signal_waiter.join();
     return 1;
   }
   std::printf("%s\n", (*server)->ReadyLine().c_str());
   std::fflush(stdout);
 
-  int sig = 0;
-  sigwait(&signals, &sig);
+  signal_waiter.join();
   std::fprintf(stderr, "headtrackd: signal %d, draining (deadline %.1f s)\n", sig, options.drain_timeout_s);
   (*server)->Shutdown();
   server->reset();

@@ -236,9 +236,14 @@ absl::StatusOr<std::unique_ptr<HeadtrackServer>> HeadtrackServer::Start(ServerOp
     s->loader_->Post([self](bool run) {
       absl::Status status = absl::UnavailableError("the server shut down before the default model was trained");
       if (run) {
-        absl::StatusOr<std::shared_ptr<const Model>> model = TrainEmbeddedModel(std::max(2, self->options_.training_threads), self->options_.embedded_preset);
-        status = model.status();
-        if (model.ok()) status = self->repository_->Publish(kEmbeddedModelName, *model).status();
+        absl::StatusOr<std::shared_ptr<const Model>> model = TrainEmbeddedModel(
+            std::max(2, self->options_.training_threads), self->options_.embedded_preset, &self->stopping_);
+        if (self->stopping_) {
+          status = absl::UnavailableError("the server shut down before the default model was trained");
+        } else {
+          status = model.status();
+          if (model.ok()) status = self->repository_->Publish(kEmbeddedModelName, *model).status();
+        }
       }
       {
         absl::MutexLock lock(&self->mu_);
@@ -290,6 +295,9 @@ absl::Status HeadtrackServer::WaitUntilReady() {
 const std::string& HeadtrackServer::metrics_address() const { return metrics_->bound_address(); }
 
 void HeadtrackServer::OnModelsChanged() {
+  // Snapshot and apply under one lock: an older snapshot applied after a newer one would leave
+  // health NOT_SERVING while a model serves (or SERVING with none).
+  absl::MutexLock changes(&changes_mu_);
   const std::vector<std::pair<std::string, int64_t>> versions = repository_->AvailableVersions();
   metrics_->SetServedVersions(versions);
   bool shut;
@@ -329,6 +337,7 @@ void HeadtrackServer::Shutdown() {
     if (shut_down_) return;
     shut_down_ = true;
   }
+  stopping_ = true;
   if (server_ != nullptr) {
     // Health first, so probes and balancers stop sending here; it stays NOT_SERVING from now on.
     server_->GetHealthCheckService()->Shutdown();

@@ -12,6 +12,7 @@
 
 #include <grpcpp/grpcpp.h>
 
+#include <atomic>
 #include <cstdint>
 #include <memory>
 #include <string>
@@ -111,6 +112,8 @@ class HeadtrackServer {
   ~HeadtrackServer();  // Shutdown()
 
   // Blocks until the initial models are in: the first repository scan, or the embedded model.
+  // Thread-safe. After a Shutdown() during startup it returns Unavailable, without waiting for the
+  // embedded model's training (which Shutdown() cancels).
   absl::Status WaitUntilReady();
 
   // Actual bound addresses ("host:port"); metrics_address() is "" without an endpoint.
@@ -128,12 +131,16 @@ class HeadtrackServer {
   grpc::Server& grpc_server() { return *server_; }
 
   // Graceful drain: health NOT_SERVING, new calls refused with UNAVAILABLE, open streams answer
-  // what they have read and end with UNAVAILABLE, training is cancelled; calls still open after
-  // drain_timeout_s are cancelled. Idempotent.
+  // what they have read and end with UNAVAILABLE, training is cancelled (also the embedded
+  // model's, during startup); calls still open after drain_timeout_s are cancelled. Idempotent.
+  // May be called while another thread waits in WaitUntilReady().
   void Shutdown();
 
  private:
   HeadtrackServer() = default;
+  // Applies the repository's current versions to health and the served-versions metric. Notices
+  // come from several threads (the loader, the trainer); each takes its snapshot under
+  // changes_mu_, so the last one applied is always the newest.
   void OnModelsChanged();
   // Both health services (main and health port), for "" and headtrack.v1.HeadTracker.
   void SetHealth(bool serving);
@@ -160,6 +167,10 @@ class HeadtrackServer {
   std::string health_address_;
 
   absl::Notification ready_;
+  // Set by Shutdown(): stops the embedded model's training.
+  std::atomic<bool> stopping_{false};
+  // Serializes OnModelsChanged(); taken before mu_ (and while the repository may hold its io_mu_).
+  absl::Mutex changes_mu_;
   absl::Mutex mu_;
   absl::Status ready_status_ ABSL_GUARDED_BY(mu_);
   bool shut_down_ ABSL_GUARDED_BY(mu_) = false;

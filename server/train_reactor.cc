@@ -7,6 +7,11 @@
 #include "server/status_util.h"
 
 namespace headtrack::server {
+namespace {
+
+const grpc::Status kDraining(grpc::StatusCode::UNAVAILABLE, "the server is shutting down");
+
+}  // namespace
 
 TrainReactor::TrainReactor(TrainingRunner* runner, Metrics* metrics, DrainRegistry* drain, int64_t max_upload_bytes,
                            StreamLimiter* streams)
@@ -23,7 +28,7 @@ TrainReactor::TrainReactor(TrainingRunner* runner, Metrics* metrics, DrainRegist
   }
   registered_ = drain_->Add(this);
   if (!registered_) {
-    FinishEarly(grpc::Status(grpc::StatusCode::UNAVAILABLE, "the server is shutting down"));
+    FinishEarly(kDraining);
     return;
   }
   StartRead(&request_);
@@ -37,7 +42,7 @@ void TrainReactor::FinishCounted(const grpc::Status& status) {
 void TrainReactor::FinishEarly(const grpc::Status& status) {
   {
     absl::MutexLock lock(&mu_);
-    if (finished_) return;
+    if (finished_ || submitted_) return;
     finished_ = true;
   }
   FinishCounted(status);
@@ -51,21 +56,21 @@ void TrainReactor::OnReadDone(bool ok) {
       FinishEarly(grpc::Status(grpc::StatusCode::INVALID_ARGUMENT, "the Train stream sent no TrainConfig"));
       return;
     }
-    {
-      absl::MutexLock lock(&mu_);
-      if (job_->cancel) {
-        finished_ = true;
-      }
-    }
-    if (job_->cancel) {
-      FinishCounted(grpc::Status(grpc::StatusCode::CANCELLED, "training was cancelled"));
-      return;
-    }
     job_->on_progress = [this](const v1::TrainProgress& p) { OnProgress(p); };
     job_->on_done = [this](const absl::StatusOr<v1::TrainSummary>& r) { OnJobDone(r); };
+    bool cancelled;
+    bool draining;
     {
       absl::MutexLock lock(&mu_);
-      submitted_ = true;
+      if (finished_) return;  // a drain ended the call during the upload
+      cancelled = job_->cancel;
+      draining = draining_;
+      finished_ = cancelled;
+      submitted_ = !cancelled;
+    }
+    if (cancelled) {
+      FinishCounted(draining ? kDraining : grpc::Status(grpc::StatusCode::CANCELLED, "training was cancelled"));
+      return;
     }
     if (absl::Status s = runner_->Submit(job_); !s.ok()) {
       {
@@ -120,6 +125,10 @@ void TrainReactor::OnReadDone(bool ok) {
       return;
   }
   request_.Clear();
+  {
+    absl::MutexLock lock(&mu_);
+    if (finished_) return;  // a drain ended the call during the upload
+  }
   StartRead(&request_);
 }
 
@@ -147,6 +156,8 @@ void TrainReactor::OnJobDone(const absl::StatusOr<v1::TrainSummary>& result) {
       *r.mutable_summary() = *result;
       pending_summary_ = std::move(r);
       final_status_ = grpc::Status::OK;
+    } else if (draining_ && absl::IsCancelled(result.status())) {
+      final_status_ = kDraining;  // cancelled by the drain: the client may retry elsewhere
     } else {
       final_status_ = ToGrpcStatus(result.status());
     }
@@ -204,7 +215,16 @@ void TrainReactor::OnWriteDone(bool ok) {
 
 void TrainReactor::OnCancel() { job_->cancel = true; }
 
-void TrainReactor::BeginDrain() { job_->cancel = true; }
+void TrainReactor::BeginDrain() {
+  {
+    absl::MutexLock lock(&mu_);
+    draining_ = true;
+  }
+  job_->cancel = true;
+  // Still uploading: end now instead of when the client half-closes (the outstanding read then
+  // completes with ok=false). A submitted job is cancelled and OnJobDone() ends the call.
+  FinishEarly(kDraining);
+}
 
 void TrainReactor::OnDone() {
   AllCompleted();

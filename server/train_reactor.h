@@ -5,7 +5,9 @@
 // only after the runner is done with the job, then deletes itself in OnDone().
 // Errors: INVALID_ARGUMENT for a malformed request stream, RESOURCE_EXHAUSTED beyond the upload
 // limit, beyond the limit of open Train streams or for a full training queue, CANCELLED when the
-// client cancels, the job's status otherwise. A configuration that TrainingRunner::CheckConfig()
+// client cancels, UNAVAILABLE when the server drains (at once for a call still uploading; a
+// submitted job is cancelled, and the call ends when the runner is done with it), the job's status
+// otherwise. A configuration that TrainingRunner::CheckConfig()
 // refuses, or a training queue that is full when the TrainConfig arrives, ends the call as soon as
 // the TrainConfig is read, before any file is uploaded (a queue that fills up during the upload
 // still ends it with RESOURCE_EXHAUSTED after the upload).
@@ -43,7 +45,8 @@ class TrainReactor : public OrderedBidiReactor<v1::TrainRequest, v1::TrainRespon
  private:
   ~TrainReactor() override = default;
 
-  // Ends the call before any job was submitted.
+  // Ends the call before any job was submitted; does nothing once the call is finished or its job
+  // submitted (the runner still holds the reactor then).
   void FinishEarly(const grpc::Status& status);
   void OnProgress(const v1::TrainProgress& progress);
   void OnJobDone(const absl::StatusOr<v1::TrainSummary>& result);
@@ -71,6 +74,7 @@ class TrainReactor : public OrderedBidiReactor<v1::TrainRequest, v1::TrainRespon
   bool writing_ ABSL_GUARDED_BY(mu_) = false;
   bool write_failed_ ABSL_GUARDED_BY(mu_) = false;
   bool finished_ ABSL_GUARDED_BY(mu_) = false;
+  bool draining_ ABSL_GUARDED_BY(mu_) = false;
   std::optional<v1::TrainResponse> pending_progress_ ABSL_GUARDED_BY(mu_);
   std::optional<v1::TrainResponse> pending_summary_ ABSL_GUARDED_BY(mu_);
   grpc::Status final_status_ ABSL_GUARDED_BY(mu_);

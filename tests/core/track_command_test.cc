@@ -114,17 +114,17 @@ TEST_F(TrackCommand, StartsTracksWithoutTheHeadProposalUnderNoProposalAndRefuses
 
 }  // namespace
 TEST_F(TrackCommand, LetsWindowEdgesLeaveThePicturesBorderUnderNoBorderEdgesAndRefusesItWithAServer) {
-  // The quick preset's first movie has its person's head cut by the picture's border on some
-  // frames, where the two settings give other windows.
+  // The paper preset's first two movies: their people leave the picture and come back, so on
+  // 51 of their 457 frames the head is cut by the picture's border, where the two settings
+  // give other windows. (The quick preset's heads touch the border on too few frames for every
+  // build to differ there.)
   ScopedTempDir tmp;
   const std::string log = tmp.Sub("log.txt");
   std::string out;
-  ASSERT_EQ(RunHeadtrack("simulate --preset quick --out " + tmp.Sub("movies"), log), 0) << io_test::ReadFileBytes(log);
+  ASSERT_EQ(RunHeadtrack("simulate --preset paper --sequences 2 --out " + tmp.Sub("movies"), log), 0)
+      << io_test::ReadFileBytes(log);
   const std::string movie = tmp.Sub("movies/seq00_s01"), model = tmp.Sub("model.htm");
-  ASSERT_EQ(RunHeadtrack("train --out " + model + " " + tmp.Sub("movies/seq00_s01") + " " + tmp.Sub("movies/seq01_s02") +
-                             " " + tmp.Sub("movies/seq02_s03"),
-                         log),
-            0)
+  ASSERT_EQ(RunHeadtrack("train --out " + model + " " + movie + " " + tmp.Sub("movies/seq01_s02"), log), 0)
       << io_test::ReadFileBytes(log);
   ASSERT_EQ(RunHeadtrack("track --model " + model + " --out " + tmp.Sub("free.csv") + " --no-border-edges " + movie,
                          log, &out),
@@ -133,7 +133,8 @@ TEST_F(TrackCommand, LetsWindowEdgesLeaveThePicturesBorderUnderNoBorderEdgesAndR
   ASSERT_EQ(RunHeadtrack("track --model " + model + " --out " + tmp.Sub("border.csv") + " " + movie, log, &out), 0)
       << out;
   EXPECT_NE(io_test::ReadFileBytes(tmp.Sub("free.csv")), io_test::ReadFileBytes(tmp.Sub("border.csv")));
-  ASSERT_EQ(RunHeadtrack("render --model " + model + " --out " + tmp.Sub("free.png") + " --no-border-edges " + movie,
+  ASSERT_EQ(RunHeadtrack("render --model " + model + " --out " + tmp.Sub("free.png") +
+                             " --frames 4 --last 20 --no-border-edges " + movie,
                          log, &out),
             0)
       << out;

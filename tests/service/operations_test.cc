@@ -8,6 +8,7 @@
 #include <thread>
 #include <vector>
 
+#include "absl/strings/ascii.h"
 #include "absl/strings/match.h"
 #include "absl/strings/numbers.h"
 #include "absl/strings/str_cat.h"
@@ -460,6 +461,40 @@ TEST(OperationsTest, BareHeadtrackdServesTheEmbeddedModelAnswersReflectionAndDra
   ASSERT_TRUE(code.ok()) << code.status();
   EXPECT_EQ(*code, 0);
   EXPECT_EQ((*stream)->Receive().status().code(), absl::StatusCode::kUnavailable);
+}
+
+// Whether `pid` runs headtrackd (past exec) with SIGTERM blocked in its main thread: then the
+// signal is taken by headtrackd's own handling, not by the default action.
+bool HeadtrackdBlocksSigterm(pid_t pid) {
+  auto text = ReadFileToString(absl::StrCat("/proc/", pid, "/status"));
+  if (!text.ok()) return false;
+  bool named = false;
+  uint64_t blocked = 0;
+  for (absl::string_view line : absl::StrSplit(*text, '\n')) {
+    if (absl::ConsumePrefix(&line, "Name:")) named = absl::StripAsciiWhitespace(line) == "headtrackd";
+    if (absl::ConsumePrefix(&line, "SigBlk:") && !absl::SimpleHexAtoi(absl::StripAsciiWhitespace(line), &blocked)) {
+      return false;
+    }
+  }
+  return named && (blocked & (uint64_t{1} << (SIGTERM - 1))) != 0;
+}
+
+// The embedded "paper" model takes seconds to train (minutes on a loaded machine): a SIGTERM sent
+// meanwhile must stop headtrackd then, with no ready line and exit code 1, not once it is trained.
+TEST(OperationsTest, HeadtrackdStopsWithoutAReadyLineWhenSigtermArrivesWhileTheEmbeddedModelTrains) {
+  const std::string bin = HEADTRACK_BIN_DIR;
+  auto proc = Subprocess::Start({bin + "/headtrackd", "--grpc-address", "127.0.0.1:0", "--metrics-address", "off",
+                                 "--embedded-preset", "paper"});
+  ASSERT_TRUE(proc.ok());
+  ASSERT_TRUE(WaitFor([&] { return HeadtrackdBlocksSigterm((*proc)->pid()); }, kTimeout));
+  (*proc)->Signal(SIGTERM);
+  // Generous, yet shorter than the training on a busy machine; on a fast one the exit code and the
+  // missing ready line tell a wait for the training apart.
+  auto code = (*proc)->Wait(std::chrono::seconds(60));
+  ASSERT_TRUE(code.ok()) << code.status();
+  EXPECT_EQ(*code, 1);
+  auto line = (*proc)->ReadLine(kTimeout);
+  EXPECT_EQ(line.status().code(), absl::StatusCode::kUnavailable) << (line.ok() ? *line : line.status().ToString());
 }
 
 // The reflection services a server answers, or the call's status.

@@ -1,13 +1,15 @@
 // Train calls refused for what their TrainConfig alone decides (threads, model name, trainer
 // options, a full training queue): the refusal comes when the TrainConfig is read, not after the
 // upload. Each upload here is left unfinished (no half-close), so a server that waited for the rest
-// of it would let the call run into its deadline instead.
+// of it would let the call run into its deadline instead. Train calls on a draining server end
+// with UNAVAILABLE (which clients retry), mid-upload at once.
 #include <grpcpp/grpcpp.h>
 
 #include <chrono>
 #include <cstdint>
 #include <memory>
 #include <string>
+#include <thread>
 
 #include "absl/synchronization/notification.h"
 #include "absl/time/time.h"
@@ -150,6 +152,100 @@ TEST(TrainReactorTest, ATrainRequestArrivingAtAFullTrainingQueueIsRefusedBeforeI
   EXPECT_EQ(status.error_code(), grpc::StatusCode::RESOURCE_EXHAUSTED) << status.error_message();
   EXPECT_EQ(status.error_message(), "1 training runs are already waiting");
   release.Notify();
+  server->Shutdown();
+}
+
+// A job that holds `runner`'s thread in its first progress report until `release` is notified.
+std::shared_ptr<server::TrainJob> HeldJob(absl::Notification* running, absl::Notification* release) {
+  auto held = std::make_shared<server::TrainJob>();
+  held->config.set_model_name("held");
+  held->files["seq"]["sequence.json"] = "{}";
+  held->on_progress = [running, release](const v1::TrainProgress&) {
+    if (!running->HasBeenNotified()) running->Notify();
+    release->WaitForNotification();
+  };
+  return held;
+}
+
+TEST(TrainReactorTest, ATrainCallStillUploadingWhenTheServerDrainsEndsAtOnceWithUnavailable) {
+  auto repository = server::ModelRepository::Create(server::RepositoryOptions{}, nullptr);
+  ASSERT_TRUE(repository.ok());
+  server::DrainRegistry drain;
+  server::TrainingRunner runner(server::TrainingRunnerOptions{}, repository->get(), nullptr);
+  BareTrainService service(&runner, &drain);
+  grpc::ServerBuilder builder;
+  int port = 0;
+  builder.AddListeningPort("127.0.0.1:0", grpc::InsecureServerCredentials(), &port);
+  builder.RegisterService(&service);
+  std::unique_ptr<grpc::Server> server = builder.BuildAndStart();
+  ASSERT_NE(server, nullptr);
+  ASSERT_NE(port, 0);
+
+  // The client never half-closes: only a drain that ends the upload lets the call end before its
+  // deadline.
+  grpc::Status status;
+  std::thread client(
+      [&] { status = StatusOfAnUnfinishedUpload("127.0.0.1:" + std::to_string(port), ConfigNamed("t")); });
+  EXPECT_TRUE(WaitFor([&] { return drain.size() == 1; }, std::chrono::seconds(30)));
+  drain.DrainAll();
+  client.join();
+  EXPECT_EQ(status.error_code(), grpc::StatusCode::UNAVAILABLE) << status.error_message();
+  EXPECT_EQ(status.error_message(), "the server is shutting down");
+  server->Shutdown();
+}
+
+TEST(TrainReactorTest, ATrainJobThatTheDrainCancelsEndsItsCallWithUnavailableNotCancelled) {
+  auto repository = server::ModelRepository::Create(server::RepositoryOptions{}, nullptr);
+  ASSERT_TRUE(repository.ok());
+  server::DrainRegistry drain;
+  absl::Notification running, release;  // outlive the runner's thread
+  server::TrainingRunnerOptions options;
+  options.max_queued = 1;
+  server::TrainingRunner runner(options, repository->get(), nullptr);
+  struct ReleaseAtExit {
+    absl::Notification* n;
+    ~ReleaseAtExit() {
+      if (!n->HasBeenNotified()) n->Notify();
+    }
+  } release_at_exit{&release};  // before the runner's destructor joins its thread
+  ASSERT_TRUE(runner.Submit(HeldJob(&running, &release)).ok());
+  ASSERT_TRUE(running.WaitForNotificationWithTimeout(absl::Seconds(30)));
+
+  BareTrainService service(&runner, &drain);
+  grpc::ServerBuilder builder;
+  int port = 0;
+  builder.AddListeningPort("127.0.0.1:0", grpc::InsecureServerCredentials(), &port);
+  builder.RegisterService(&service);
+  std::unique_ptr<grpc::Server> server = builder.BuildAndStart();
+  ASSERT_NE(server, nullptr);
+  ASSERT_NE(port, 0);
+
+  // A complete upload: its job is submitted and waits behind the held one.
+  auto stub = v1::HeadTracker::NewStub(
+      grpc::CreateChannel("127.0.0.1:" + std::to_string(port), grpc::InsecureChannelCredentials()));
+  grpc::ClientContext context;
+  context.set_deadline(std::chrono::system_clock::now() + kDeadline);
+  auto stream = stub->Train(&context);
+  v1::TrainRequest request;
+  *request.mutable_config() = ConfigNamed("t");
+  EXPECT_TRUE(stream->Write(request));
+  request.Clear();
+  request.mutable_file()->set_sequence_name("seq");
+  request.mutable_file()->set_path("labels.csv");
+  request.mutable_file()->set_contents("frame,visible\n0,0\n");
+  EXPECT_TRUE(stream->Write(request));
+  EXPECT_TRUE(stream->WritesDone());
+  // The queue (one place) is full once the call's job is in it.
+  EXPECT_TRUE(WaitFor([&] { return !runner.CheckQueue().ok(); }, std::chrono::seconds(30)));
+
+  drain.DrainAll();
+  release.Notify();
+  v1::TrainResponse response;
+  while (stream->Read(&response)) {
+  }
+  const grpc::Status status = stream->Finish();
+  EXPECT_EQ(status.error_code(), grpc::StatusCode::UNAVAILABLE) << status.error_message();
+  EXPECT_EQ(status.error_message(), "the server is shutting down");
   server->Shutdown();
 }
 
