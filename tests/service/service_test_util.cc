@@ -78,6 +78,14 @@ server::ServerOptions TestServerOptions(const std::string& repository) {
   return options;
 }
 
+std::unique_ptr<grpc::Server> StartBareServer(grpc::Service* service, int* port) {
+  grpc::ServerBuilder builder;
+  *port = 0;
+  builder.AddListeningPort("127.0.0.1:0", grpc::InsecureServerCredentials(), port);
+  builder.RegisterService(service);
+  return builder.BuildAndStart();
+}
+
 absl::StatusOr<std::unique_ptr<server::HeadtrackServer>> StartTestServer(const server::ServerOptions& options) {
   auto server = server::HeadtrackServer::Start(options);
   if (!server.ok()) return server.status();

@@ -43,6 +43,9 @@ class ScratchDir {
 server::ServerOptions TestServerOptions(const std::string& repository);
 // Starts the server and waits until it is ready.
 absl::StatusOr<std::unique_ptr<server::HeadtrackServer>> StartTestServer(const server::ServerOptions& options);
+// A bare gRPC server of the test's own on 127.0.0.1 port 0 serving `service` alone, for reactors
+// tested without a HeadtrackServer; *port gets the bound port. Null when it cannot start.
+std::unique_ptr<grpc::Server> StartBareServer(grpc::Service* service, int* port);
 
 // A stream configuration for `seq` with float32-metre frames.
 v1::StreamConfig ConfigFor(const LabelledSequence& seq, const std::string& model_name);

@@ -46,11 +46,8 @@ TEST(TrackReactorTest, ADrainWhileAFrameIsBeingTrackedStillAnswersThatFrameThenE
     in_frame.Notify();
     release.WaitForNotification();
   });
-  grpc::ServerBuilder builder;
   int port = 0;
-  builder.AddListeningPort("127.0.0.1:0", grpc::InsecureServerCredentials(), &port);
-  builder.RegisterService(&service);
-  std::unique_ptr<grpc::Server> server = builder.BuildAndStart();
+  std::unique_ptr<grpc::Server> server = StartBareServer(&service, &port);
   ASSERT_NE(server, nullptr);
   ASSERT_NE(port, 0);
 

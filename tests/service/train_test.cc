@@ -109,6 +109,14 @@ class BareTrainService final : public v1::HeadTracker::CallbackService {
   server::DrainRegistry* const drain_;
 };
 
+// Releases a held job when a test ends early, so that the runner's destructor can join its thread.
+struct ReleaseAtExit {
+  absl::Notification* n;
+  ~ReleaseAtExit() {
+    if (!n->HasBeenNotified()) n->Notify();
+  }
+};
+
 TEST(TrainReactorTest, ATrainRequestArrivingAtAFullTrainingQueueIsRefusedBeforeItsUpload) {
   auto repository = server::ModelRepository::Create(server::RepositoryOptions{}, nullptr);
   ASSERT_TRUE(repository.ok());
@@ -119,12 +127,7 @@ TEST(TrainReactorTest, ATrainRequestArrivingAtAFullTrainingQueueIsRefusedBeforeI
   server::TrainingRunner runner(options, repository->get(), nullptr);
   // A running job that holds the runner in its first progress report until released, and one
   // waiting behind it: the queue is full.
-  struct ReleaseAtExit {
-    absl::Notification* n;
-    ~ReleaseAtExit() {
-      if (!n->HasBeenNotified()) n->Notify();
-    }
-  } release_at_exit{&release};  // before the runner's destructor joins its thread
+  ReleaseAtExit release_at_exit{&release};  // before the runner's destructor joins its thread
   auto held = std::make_shared<server::TrainJob>();
   held->config.set_model_name("held");
   held->files["seq"]["sequence.json"] = "{}";
@@ -140,11 +143,8 @@ TEST(TrainReactorTest, ATrainRequestArrivingAtAFullTrainingQueueIsRefusedBeforeI
   ASSERT_TRUE(runner.Submit(waiting).ok());
 
   BareTrainService service(&runner, &drain);
-  grpc::ServerBuilder builder;
   int port = 0;
-  builder.AddListeningPort("127.0.0.1:0", grpc::InsecureServerCredentials(), &port);
-  builder.RegisterService(&service);
-  std::unique_ptr<grpc::Server> server = builder.BuildAndStart();
+  std::unique_ptr<grpc::Server> server = StartBareServer(&service, &port);
   ASSERT_NE(server, nullptr);
   ASSERT_NE(port, 0);
 
@@ -173,11 +173,8 @@ TEST(TrainReactorTest, ATrainCallStillUploadingWhenTheServerDrainsEndsAtOnceWith
   server::DrainRegistry drain;
   server::TrainingRunner runner(server::TrainingRunnerOptions{}, repository->get(), nullptr);
   BareTrainService service(&runner, &drain);
-  grpc::ServerBuilder builder;
   int port = 0;
-  builder.AddListeningPort("127.0.0.1:0", grpc::InsecureServerCredentials(), &port);
-  builder.RegisterService(&service);
-  std::unique_ptr<grpc::Server> server = builder.BuildAndStart();
+  std::unique_ptr<grpc::Server> server = StartBareServer(&service, &port);
   ASSERT_NE(server, nullptr);
   ASSERT_NE(port, 0);
 
@@ -202,21 +199,13 @@ TEST(TrainReactorTest, ATrainJobThatTheDrainCancelsEndsItsCallWithUnavailableNot
   server::TrainingRunnerOptions options;
   options.max_queued = 1;
   server::TrainingRunner runner(options, repository->get(), nullptr);
-  struct ReleaseAtExit {
-    absl::Notification* n;
-    ~ReleaseAtExit() {
-      if (!n->HasBeenNotified()) n->Notify();
-    }
-  } release_at_exit{&release};  // before the runner's destructor joins its thread
+  ReleaseAtExit release_at_exit{&release};  // before the runner's destructor joins its thread
   ASSERT_TRUE(runner.Submit(HeldJob(&running, &release)).ok());
   ASSERT_TRUE(running.WaitForNotificationWithTimeout(absl::Seconds(30)));
 
   BareTrainService service(&runner, &drain);
-  grpc::ServerBuilder builder;
   int port = 0;
-  builder.AddListeningPort("127.0.0.1:0", grpc::InsecureServerCredentials(), &port);
-  builder.RegisterService(&service);
-  std::unique_ptr<grpc::Server> server = builder.BuildAndStart();
+  std::unique_ptr<grpc::Server> server = StartBareServer(&service, &port);
   ASSERT_NE(server, nullptr);
   ASSERT_NE(port, 0);
 
